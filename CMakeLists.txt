@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.25)
+project(blockflow VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(BLOCKFLOW_BUILD_TESTS "Build the test suite" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+
+# -Wno-restrict: GCC 12 false positive on std::string concatenation at -O2 (GCC bug 105329)
+add_compile_options(-Wall -Wextra -Wpedantic -Wno-restrict)
+
+# ---- engine: knows blocks, diagrams, solvers; nothing about any application ----
+file(GLOB BLOCKFLOW_ENGINE_SOURCES CONFIGURE_DEPENDS engine/src/*.cpp engine/src/solvers/*.cpp)
+add_library(blockflow_engine SHARED ${BLOCKFLOW_ENGINE_SOURCES})
+add_library(blockflow::engine ALIAS blockflow_engine)
+target_include_directories(blockflow_engine PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/engine/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(blockflow_engine PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+                                        PRIVATE spdlog::spdlog)
+target_compile_definitions(blockflow_engine PUBLIC BLOCKFLOW_VERSION="${PROJECT_VERSION}")
+set_target_properties(blockflow_engine PROPERTIES OUTPUT_NAME blockflow VERSION ${PROJECT_VERSION})
+
+# ---- built-in blocks: registered through the same call a plugin uses ----
+file(GLOB_RECURSE BLOCKFLOW_BLOCK_SOURCES CONFIGURE_DEPENDS blocks/*.cpp)
+add_library(blockflow_blocks STATIC ${BLOCKFLOW_BLOCK_SOURCES})
+set_target_properties(blockflow_blocks PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(blockflow_blocks PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/blocks)
+target_link_libraries(blockflow_blocks PUBLIC blockflow_engine)
+
+# ---- command-line tool ----
+file(GLOB BLOCKFLOW_CLI_SOURCES CONFIGURE_DEPENDS tools/blockflow/*.cpp)
+add_executable(blockflow ${BLOCKFLOW_CLI_SOURCES})
+target_link_libraries(blockflow PRIVATE blockflow_blocks blockflow_engine CLI11::CLI11 spdlog::spdlog)
+
+if(BLOCKFLOW_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,152 @@
+#pragma once
+// The Block contract. A block, once built, holds only its ports, parameters and declarations;
+// everything that changes while time runs (time, continuous state, discrete state, signal
+// values) lives in the Simulator's Context and reaches the block through a BlockContext.
+// Every run-time method is const.
+//
+// A stateless block is a constructor that declares its ports and one output() method:
+//
+//   class Gain : public Block {
+//    public:
+//     explicit Gain(const Params& p) : k_(p.number("k")) { add_input("u"); add_output("y"); }
+//     void output(const BlockContext& c) const override { c.out(0) = k_ * c.in(0); }
+//   };
+//
+// Phases (see simulator.h for the loop):
+//   initialize  once, before t = 0: initial continuous and discrete state (default zeros)
+//   output      y = g(t, u, x, xd). Continuous blocks: at every major step and every solver stage.
+//               Discrete blocks: only at their hits; the engine holds the value in between.
+//   derivatives xdot = f(t, u, x, xd), continuous state only
+//   update      xd <- h(t, u, x, xd), after all outputs of the major step; discrete blocks at
+//               their hits, continuous blocks at every major step (i.e. after every accepted
+//               solver step). Called only for blocks that declare discrete state.
+#include <Eigen/Dense>
+#include <span>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "blockflow/sample_time.h"
+
+namespace blockflow {
+
+inline constexpr int kInheritWidth = -1;  // port width taken from the connected signal
+
+using Vector = Eigen::Map<Eigen::VectorXd>;
+using ConstVector = Eigen::Map<const Eigen::VectorXd>;
+
+struct Port {
+  std::string name;
+  int width = kInheritWidth;
+};
+
+// Where one block's values live in the Context's flat buffers. Filled in by the builder.
+struct BlockLayout {
+  std::vector<int> input_offset, input_width;    // into the signal buffer (the source's output)
+  std::vector<int> output_offset, output_width;  // into the signal buffer
+  int x_offset = 0, x_size = 0;                  // continuous state
+  int xd_offset = 0, xd_size = 0;                // discrete state
+};
+
+// A block's view of the Context during one call. Cheap to make; never stored.
+class BlockContext {
+ public:
+  BlockContext(double t, double* signals, const BlockLayout& layout, const double* x, const double* xd)
+      : t_(t), signals_(signals), layout_(&layout), x_(x), xd_(xd) {}
+
+  double time() const { return t_; }
+  ConstVector in(int port) const {
+    return ConstVector(signals_ + layout_->input_offset[port], layout_->input_width[port]);
+  }
+  double in_scalar(int port, int element = 0) const { return signals_[layout_->input_offset[port] + element]; }
+  int in_width(int port) const { return layout_->input_width[port]; }
+  // Writable in output() only.
+  Vector out(int port) const {
+    return Vector(signals_ + layout_->output_offset[port], layout_->output_width[port]);
+  }
+  double& out_scalar(int port, int element = 0) const { return signals_[layout_->output_offset[port] + element]; }
+  int out_width(int port) const { return layout_->output_width[port]; }
+  ConstVector x() const { return ConstVector(x_ + layout_->x_offset, layout_->x_size); }
+  ConstVector xd() const { return ConstVector(xd_ + layout_->xd_offset, layout_->xd_size); }
+
+ private:
+  double t_;
+  double* signals_;
+  const BlockLayout* layout_;
+  const double* x_;
+  const double* xd_;
+};
+
+class Block {
+ public:
+  Block() = default;
+  Block(const Block&) = delete;
+  Block& operator=(const Block&) = delete;
+  virtual ~Block() = default;
+
+  // --- run time (const: all changing values are in the Context) ---
+  virtual void initialize(Vector x0, Vector xd0) const;
+  virtual void output(const BlockContext& ctx) const = 0;
+  virtual void derivatives(const BlockContext& ctx, Vector xdot) const;
+  // xd holds the current discrete state on entry; write the next one into it.
+  virtual void update(const BlockContext& ctx, Vector xd) const;
+  // The first time strictly after t at which this block's output switches (a step's time),
+  // or +infinity. The simulator lands a major step exactly there.
+  virtual double next_time_event(double t) const;
+
+  // --- build time ---
+  // Called by the builder once the widths of the inputs are known (entries still kInheritWidth
+  // when called early to break a width cycle: then resolve what you can, or nothing). Must give
+  // every output still kInheritWidth a width (set_output_width) and may size the state.
+  // Default: every kInheritWidth output takes the common width of the known inputs (all equal,
+  // or width 1, which is expanded); throws BlockError when they differ.
+  virtual void resolve_widths(std::span<const int> input_widths);
+  // A recorder (scope) hands the values of its inputs to the Simulator's observers at its hits.
+  // Returns one column name per input element, or nullptr when the block records nothing.
+  virtual const std::vector<std::string>* recorded_columns() const { return nullptr; }
+
+  // --- declarations, as the builder reads them ---
+  const std::string& id() const { return id_; }
+  const std::string& type() const { return type_; }
+  int num_inputs() const { return static_cast<int>(inputs_.size()); }
+  int num_outputs() const { return static_cast<int>(outputs_.size()); }
+  const Port& input(int i) const { return inputs_[i]; }
+  const Port& output_port(int i) const { return outputs_[i]; }
+  const std::vector<Port>& inputs() const { return inputs_; }
+  const std::vector<Port>& outputs() const { return outputs_; }
+  int input_index(std::string_view name) const;   // -1 when there is none
+  int output_index(std::string_view name) const;  // -1 when there is none
+  bool has_direct_feedthrough(int input, int output) const;
+  int continuous_state_size() const { return x_size_; }
+  int discrete_state_size() const { return xd_size_; }
+  const SampleTime& sample_time() const { return sample_time_; }
+
+  // Identity, set by the Registry (or the DiagramBuilder) after construction.
+  void set_identity(std::string id, std::string type) { id_ = std::move(id); type_ = std::move(type); }
+  // Used by the builder to record resolved widths.
+  void set_input_width(int i, int w) { inputs_[i].width = w; }
+  void set_output_width(int i, int w) { outputs_[i].width = w; }
+  // Used by the builder to record a resolved (inherited) sample time.
+  void set_sample_time(SampleTime st) { sample_time_ = st; }
+
+ protected:
+  int add_input(std::string name, int width = kInheritWidth);
+  int add_output(std::string name, int width = kInheritWidth);
+  void set_direct_feedthrough(int input, int output, bool feeds);
+  void set_no_direct_feedthrough() { no_feedthrough_ = true; }  // outputs depend on state only
+  void set_continuous_state_size(int n) { x_size_ = n; }
+  void set_discrete_state_size(int n) { xd_size_ = n; }
+  // Common width of the known inputs, allowing width-1 inputs to expand; throws BlockError.
+  int common_input_width(std::span<const int> input_widths, bool allow_scalar_expansion) const;
+
+ private:
+  std::string id_, type_;
+  std::vector<Port> inputs_, outputs_;
+  std::vector<std::pair<int, int>> no_feedthrough_pairs_;
+  bool no_feedthrough_ = false;
+  int x_size_ = 0, xd_size_ = 0;
+  SampleTime sample_time_ = SampleTime::inherited();
+};
+
+}  // namespace blockflow

@@ -1,0 +1,75 @@
+#pragma once
+// A built, checked, immutable diagram: blocks, their sorted execution order, state and signal
+// layout, and the resolved sample times. Made by DiagramBuilder; run by Simulator.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "blockflow/block.h"
+#include "blockflow/context.h"
+
+namespace blockflow {
+
+// A discrete rate, in integer ticks of the diagram's base period.
+struct Rate {
+  double period = 0.0, offset = 0.0;  // s
+  long long period_ticks = 1, offset_ticks = 0;
+};
+
+inline constexpr int kRateContinuous = -1;
+inline constexpr int kRateConstant = -2;
+inline constexpr int kRateFixedInMinorStep = -3;
+
+struct Connection {
+  int from_block, from_port, to_block, to_port;
+};
+
+struct Recorder {
+  int block;
+  std::string id;
+  std::vector<std::string> columns;  // one per input element
+};
+
+class Diagram {
+ public:
+  const std::string& name() const { return name_; }
+  int num_blocks() const { return static_cast<int>(blocks_.size()); }
+  const Block& block(int i) const { return *blocks_[i]; }
+  const BlockLayout& layout(int i) const { return layouts_[i]; }
+  int find_block(const std::string& id) const;  // -1 when absent
+  // Rate of block i: kRateContinuous, kRateConstant, kRateFixedInMinorStep, or an index into rates().
+  int rate_of(int i) const { return block_rate_[i]; }
+  const std::vector<Rate>& rates() const { return rates_; }
+  double base_period() const { return base_period_; }  // 0 when there are no discrete rates
+  const std::vector<int>& execution_order() const { return order_; }
+  const std::vector<Connection>& connections() const { return connections_; }
+  const std::vector<Recorder>& recorders() const { return recorders_; }
+  int signal_size() const { return signal_size_; }
+  int continuous_state_size() const { return x_size_; }
+  int discrete_state_size() const { return xd_size_; }
+  bool has_continuous_blocks() const { return has_continuous_blocks_; }
+  const std::vector<int>& time_event_blocks() const { return time_event_blocks_; }
+  // "block.port" and, for element e of a vector signal, "block.port[e]".
+  std::string output_name(int block, int port) const;
+
+  // A fresh Context: t = 0, initial states from each block's initialize(), zero signals.
+  Context make_context() const;
+
+ private:
+  friend class DiagramBuilder;
+  Diagram() = default;
+  std::string name_;
+  std::vector<std::unique_ptr<Block>> blocks_;
+  std::vector<BlockLayout> layouts_;
+  std::vector<int> block_rate_;
+  std::vector<Rate> rates_;
+  double base_period_ = 0.0;
+  std::vector<int> order_;
+  std::vector<Connection> connections_;
+  std::vector<Recorder> recorders_;
+  int signal_size_ = 0, x_size_ = 0, xd_size_ = 0;
+  bool has_continuous_blocks_ = false;
+  std::vector<int> time_event_blocks_;  // blocks with sample time fixed_in_minor_step
+};
+
+}  // namespace blockflow

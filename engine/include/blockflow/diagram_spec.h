@@ -1,0 +1,78 @@
+#pragma once
+// A diagram file, parsed into plain structs (format: docs/diagram-format.md). Nothing here is
+// checked against the Registry yet; DiagramBuilder does that.
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "blockflow/errors.h"
+
+namespace blockflow {
+
+inline constexpr int kDiagramFormatVersion = 1;
+
+struct SimulationSettings {
+  double t_end = 10.0;           // s
+  std::string solver = "rk4";    // euler | rk4 | dopri45
+  double max_step = 0.0;         // s; 0: auto (t_end / 1000 for fixed-step, t_end / 50 for dopri45)
+  double rtol = 1e-6;            // dopri45
+  double atol = 1e-9;            // dopri45
+  double min_step = 0.0;         // s; 0: auto (1e-12 * max(1, t_end)); dopri45 fails below it
+  double initial_step = 0.0;     // s; 0: auto (dopri45)
+};
+
+struct BlockSpec {
+  std::string id;
+  std::string type;
+  nlohmann::json params = nlohmann::json::object();  // $name references resolved
+  std::string pointer;                               // "/blocks/3"
+  int line = 0;
+};
+
+struct PortRef {
+  std::string block;
+  std::string port;  // empty: the block's only port
+  std::string text() const { return port.empty() ? block : block + "." + port; }
+};
+
+struct ConnectionSpec {
+  PortRef from, to;
+  std::string pointer;  // "/connections/2"
+  int line = 0;
+};
+
+struct DiagramSpec {
+  int version = kDiagramFormatVersion;
+  std::string name;
+  std::string description;
+  nlohmann::json parameters = nlohmann::json::object();
+  SimulationSettings simulation;
+  std::vector<BlockSpec> blocks;
+  std::vector<ConnectionSpec> connections;
+  std::vector<std::string> plugins;  // as written in the file
+  std::filesystem::path source;      // the file, when read from one
+  nlohmann::json document;           // the whole (overridden) document, for tools
+  std::function<int(const std::string&)> line_of;  // JSON pointer -> line in the file (0: unknown)
+};
+
+// One `--set` override: "block.param=value" or "param=value" (a diagram parameter). The value
+// is read as JSON when it parses as JSON, otherwise as a string.
+struct Override {
+  std::string target;  // "hold.period" or "Tm"
+  nlohmann::json value;
+  static Override parse(const std::string& text);  // throws DiagramError("cli.set")
+};
+
+struct LoadOptions {
+  std::vector<Override> overrides;
+  std::optional<double> t_end;
+};
+
+// Parse text / a file into a spec. Throws DiagramError with every problem found.
+DiagramSpec parse_diagram(const std::string& text, const std::string& source_name, const LoadOptions& options = {});
+DiagramSpec load_diagram_file(const std::filesystem::path& path, const LoadOptions& options = {});
+
+}  // namespace blockflow

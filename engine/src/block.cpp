@@ -1,0 +1,84 @@
+#include "blockflow/block.h"
+
+#include <algorithm>
+#include <limits>
+
+#include "blockflow/errors.h"
+
+namespace blockflow {
+
+void Block::initialize(Vector x0, Vector xd0) const {
+  x0.setZero();
+  xd0.setZero();
+}
+
+void Block::derivatives(const BlockContext&, Vector xdot) const { xdot.setZero(); }
+
+void Block::update(const BlockContext&, Vector) const {}
+
+double Block::next_time_event(double) const { return std::numeric_limits<double>::infinity(); }
+
+int Block::add_input(std::string name, int width) {
+  inputs_.push_back({std::move(name), width});
+  return num_inputs() - 1;
+}
+
+int Block::add_output(std::string name, int width) {
+  outputs_.push_back({std::move(name), width});
+  return num_outputs() - 1;
+}
+
+void Block::set_direct_feedthrough(int input, int output, bool feeds) {
+  auto key = std::make_pair(input, output);
+  auto it = std::find(no_feedthrough_pairs_.begin(), no_feedthrough_pairs_.end(), key);
+  if (!feeds && it == no_feedthrough_pairs_.end()) no_feedthrough_pairs_.push_back(key);
+  if (feeds && it != no_feedthrough_pairs_.end()) no_feedthrough_pairs_.erase(it);
+}
+
+bool Block::has_direct_feedthrough(int input, int output) const {
+  if (no_feedthrough_) return false;
+  return std::find(no_feedthrough_pairs_.begin(), no_feedthrough_pairs_.end(), std::make_pair(input, output)) ==
+         no_feedthrough_pairs_.end();
+}
+
+int Block::input_index(std::string_view name) const {
+  for (int i = 0; i < num_inputs(); ++i)
+    if (inputs_[i].name == name) return i;
+  return -1;
+}
+
+int Block::output_index(std::string_view name) const {
+  for (int i = 0; i < num_outputs(); ++i)
+    if (outputs_[i].name == name) return i;
+  return -1;
+}
+
+int Block::common_input_width(std::span<const int> widths, bool allow_scalar_expansion) const {
+  int w = kInheritWidth;
+  for (int x : widths) {
+    if (x == kInheritWidth) continue;
+    if (w == kInheritWidth || (allow_scalar_expansion && w == 1)) {
+      w = x;
+    } else if (x != w && !(allow_scalar_expansion && x == 1)) {
+      std::string list;
+      for (std::size_t i = 0; i < widths.size(); ++i) {
+        if (widths[i] == kInheritWidth) continue;
+        if (!list.empty()) list += ", ";
+        list += inputs_[i].name + " width " + std::to_string(widths[i]);
+      }
+      throw BlockError("inputs must have equal widths" + std::string(allow_scalar_expansion ? " (or width 1)" : "") +
+                           ", got " + list,
+                       "connect.width");
+    }
+  }
+  return w;
+}
+
+void Block::resolve_widths(std::span<const int> input_widths) {
+  const int w = common_input_width(input_widths, false);
+  if (w == kInheritWidth) return;
+  for (int i = 0; i < num_outputs(); ++i)
+    if (outputs_[i].width == kInheritWidth) outputs_[i].width = w;
+}
+
+}  // namespace blockflow

@@ -1,0 +1,501 @@
+#include "blockflow/diagram_builder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <numeric>
+#include <queue>
+#include <set>
+
+namespace blockflow {
+
+namespace {
+
+constexpr long long kMaxWidth = 1'000'000;           // one port
+constexpr long long kMaxTotal = 100'000'000;         // all signals, all states
+constexpr long long kMaxBaseTicksPerPeriod = 10'000; // base = smallest period / q, q <= this
+
+std::string port_list(const std::vector<Port>& ports) {
+  if (ports.empty()) return "(none)";
+  std::string s;
+  for (const auto& p : ports) s += (s.empty() ? "" : ", ") + p.name;
+  return s;
+}
+
+std::string width_text(int w) { return w == kInheritWidth ? "unresolved" : std::to_string(w); }
+
+}  // namespace
+
+void DiagramBuilder::add_block(std::string id, std::unique_ptr<Block> block, std::string pointer) {
+  if (block && block->id().empty()) block->set_identity(id, block->type().empty() ? "cpp" : block->type());
+  entries_.push_back({std::move(id), std::move(block), std::move(pointer)});
+}
+
+void DiagramBuilder::connect(const std::string& from, const std::string& to, std::string pointer) {
+  auto split = [](const std::string& s) {
+    auto dot = s.find('.');
+    return PortRef{s.substr(0, dot), dot == std::string::npos ? "" : s.substr(dot + 1)};
+  };
+  connect(split(from), split(to), std::move(pointer));
+}
+
+void DiagramBuilder::connect(PortRef from, PortRef to, std::string pointer) {
+  edges_.push_back({std::move(from), std::move(to), std::move(pointer)});
+}
+
+std::unique_ptr<Diagram> DiagramBuilder::build() {
+  if (built_) throw DiagramError("builder.reused", "", "a DiagramBuilder builds one diagram only");
+  built_ = true;
+  Diagnostics& diags = diags_;
+  auto d = std::unique_ptr<Diagram>(new Diagram());
+  d->name_ = name_;
+
+  // ---- blocks and ids ----
+  std::map<std::string, int> index;
+  for (auto& e : entries_) {
+    if (!e.block) continue;
+    if (index.count(e.id)) {
+      diags.add("block.duplicate_id", e.pointer, "block id '" + e.id + "' is used twice");
+      continue;
+    }
+    index[e.id] = static_cast<int>(d->blocks_.size());
+    d->blocks_.push_back(std::move(e.block));
+  }
+  std::vector<std::string> pointers(d->blocks_.size());
+  for (auto& e : entries_)
+    if (auto it = index.find(e.id); it != index.end() && pointers[it->second].empty()) pointers[it->second] = e.pointer;
+  const int nb = static_cast<int>(d->blocks_.size());
+  auto& blocks = d->blocks_;
+  auto who = [&](int b) { return "block '" + blocks[b]->id() + "' (" + blocks[b]->type() + ")"; };
+  auto block_ptr = [&](int b) { return pointers[b]; };
+
+  // ---- connections ----
+  // source[b][i] = (block, port) driving input i of block b, or (-1, -1)
+  std::vector<std::vector<std::pair<int, int>>> source(nb);
+  std::vector<std::vector<std::string>> source_pointer(nb);
+  for (int b = 0; b < nb; ++b) {
+    source[b].assign(blocks[b]->num_inputs(), {-1, -1});
+    source_pointer[b].assign(blocks[b]->num_inputs(), "");
+  }
+  auto resolve_block = [&](const PortRef& r, const std::string& ptr, const char* end) -> int {
+    auto it = index.find(r.block);
+    if (it != index.end()) return it->second;
+    std::string near;
+    for (const auto& [id, i] : index)
+      if (id.size() > 1 && (id.find(r.block) != std::string::npos || r.block.find(id) != std::string::npos))
+        near += (near.empty() ? "" : ", ") + id;
+    diags.add("connect.unknown_block", ptr + "/" + end,
+              "no block '" + r.block + "' in the diagram (\"" + r.text() + "\")" + (near.empty() ? "" : "; similar: " + near));
+    return -1;
+  };
+  for (const auto& e : edges_) {
+    int fb = resolve_block(e.from, e.pointer, "from");
+    int tb = resolve_block(e.to, e.pointer, "to");
+    if (fb < 0 || tb < 0) continue;
+    int fp = -1, tp = -1;
+    const Block& F = *blocks[fb];
+    const Block& T = *blocks[tb];
+    if (e.from.port.empty()) {
+      if (F.num_outputs() == 1) fp = 0;
+      else
+        diags.add("connect.unknown_port", e.pointer + "/from",
+                  who(fb) + " has " + std::to_string(F.num_outputs()) + " outputs; name one: \"" + e.from.block + ".<port>\" with port one of: " + port_list(F.outputs()));
+    } else {
+      fp = F.output_index(e.from.port);
+      if (fp < 0) {
+        std::string hint = F.input_index(e.from.port) >= 0 ? "; '" + e.from.port + "' is an input, connections go from an output" : "";
+        diags.add("connect.unknown_port", e.pointer + "/from",
+                  who(fb) + " has no output '" + e.from.port + "'" + hint + "; outputs: " + port_list(F.outputs()));
+      }
+    }
+    if (e.to.port.empty()) {
+      if (T.num_inputs() == 1) tp = 0;
+      else
+        diags.add("connect.unknown_port", e.pointer + "/to",
+                  who(tb) + " has " + std::to_string(T.num_inputs()) + " inputs; name one: \"" + e.to.block + ".<port>\" with port one of: " + port_list(T.inputs()));
+    } else {
+      tp = T.input_index(e.to.port);
+      if (tp < 0) {
+        std::string hint = T.output_index(e.to.port) >= 0 ? "; '" + e.to.port + "' is an output, connections go to an input" : "";
+        diags.add("connect.unknown_port", e.pointer + "/to",
+                  who(tb) + " has no input '" + e.to.port + "'" + hint + "; inputs: " + port_list(T.inputs()));
+      }
+    }
+    if (fp < 0 || tp < 0) continue;
+    if (source[tb][tp].first >= 0) {
+      diags.add("connect.multiple_sources", e.pointer + "/to",
+                "input " + T.id() + "." + T.input(tp).name + " already has a source (" + source_pointer[tb][tp] +
+                    "); an input takes exactly one signal: add a sum or a mux to combine them");
+      continue;
+    }
+    source[tb][tp] = {fb, fp};
+    source_pointer[tb][tp] = e.pointer;
+    d->connections_.push_back({fb, fp, tb, tp});
+  }
+  for (int b = 0; b < nb; ++b)
+    for (int i = 0; i < blocks[b]->num_inputs(); ++i)
+      if (source[b][i].first < 0)
+        diags.add("connect.unconnected", block_ptr(b),
+                  "input " + blocks[b]->id() + "." + blocks[b]->input(i).name + " of " + who(b) +
+                      " is not connected; every input needs a source (use a constant block for a fixed value)");
+  diags.throw_if_any();
+
+  // ---- widths ----
+  // Repeated passes: a block resolves once all its inputs are known; when a cycle of inherited
+  // widths stops progress, blocks with some known inputs resolve early from those.
+  {
+    std::vector<char> final_done(nb, 0), failed(nb, 0);
+    auto input_widths = [&](int b) {
+      std::vector<int> w(blocks[b]->num_inputs());
+      for (int i = 0; i < blocks[b]->num_inputs(); ++i) {
+        auto [sb, sp] = source[b][i];
+        int declared = blocks[b]->input(i).width;
+        w[i] = declared != kInheritWidth ? declared : blocks[sb]->output_port(sp).width;
+      }
+      return w;
+    };
+    auto outputs_known = [&](int b) {
+      for (const auto& p : blocks[b]->outputs())
+        if (p.width == kInheritWidth) return false;
+      return true;
+    };
+    auto call = [&](int b, const std::vector<int>& w) {
+      try {
+        blocks[b]->resolve_widths(w);
+      } catch (const BlockError& e) {
+        diags.add(e.id(), block_ptr(b), who(b) + ": " + e.what());
+        failed[b] = 1;
+      } catch (const ParamError& e) {
+        diags.add(e.id(), block_ptr(b) + "/params/" + e.param(), who(b) + " parameter '" + e.param() + "': " + e.what());
+        failed[b] = 1;
+      }
+    };
+    bool progress = true;
+    while (progress) {
+      progress = false;
+      for (int b = 0; b < nb; ++b) {
+        if (final_done[b] || failed[b]) continue;
+        auto w = input_widths(b);
+        if (std::all_of(w.begin(), w.end(), [](int x) { return x != kInheritWidth; })) {
+          call(b, w);
+          final_done[b] = 1;
+          progress = true;
+        }
+      }
+      if (progress) continue;
+      for (int b = 0; b < nb; ++b) {
+        if (final_done[b] || failed[b] || outputs_known(b)) continue;
+        auto w = input_widths(b);
+        if (std::any_of(w.begin(), w.end(), [](int x) { return x != kInheritWidth; })) {
+          call(b, w);
+          if (outputs_known(b)) progress = true;
+        }
+      }
+    }
+    for (int b = 0; b < nb; ++b) {
+      if (failed[b]) continue;
+      std::string unresolved;
+      for (const auto& p : blocks[b]->outputs())
+        if (p.width == kInheritWidth) unresolved += (unresolved.empty() ? "" : ", ") + p.name;
+      if (!final_done[b] || !unresolved.empty()) {
+        diags.add("width.unresolved", block_ptr(b),
+                  "the width of " + who(b) + (unresolved.empty() ? " inputs" : " output(s) " + unresolved) +
+                      " cannot be inferred (a loop of blocks that all inherit widths); give one block in the loop an explicit width, e.g. an integrator's or unit_delay's vector 'initial'");
+        continue;
+      }
+      for (const auto& p : blocks[b]->outputs())
+        if (p.width < 1 || p.width > kMaxWidth)
+          diags.add("width.invalid", block_ptr(b),
+                    who(b) + " output " + p.name + " has width " + std::to_string(p.width) + "; expected 1 to " + std::to_string(kMaxWidth));
+    }
+    diags.throw_if_any();
+    // Every connection: source width equals the input's width.
+    for (std::size_t c = 0; c < d->connections_.size(); ++c) {
+      const auto& cn = d->connections_[c];
+      const Block& F = *blocks[cn.from_block];
+      Block& T = *blocks[cn.to_block];
+      int fw = F.output_port(cn.from_port).width;
+      int tw = T.input(cn.to_port).width;
+      if (tw != kInheritWidth && tw != fw) {
+        diags.add("connect.width", source_pointer[cn.to_block][cn.to_port],
+                  F.id() + "." + F.output_port(cn.from_port).name + " (width " + width_text(fw) + ") -> " + T.id() + "." +
+                      T.input(cn.to_port).name + " (width " + width_text(tw) + "): widths must match; " + who(cn.to_block) +
+                      " expects width " + width_text(tw) + " at " + T.input(cn.to_port).name);
+      } else {
+        T.set_input_width(cn.to_port, fw);
+      }
+    }
+    diags.throw_if_any();
+  }
+
+  // ---- layout ----
+  long long signal = 0, xs = 0, xds = 0;
+  d->layouts_.resize(nb);
+  for (int b = 0; b < nb; ++b) {
+    BlockLayout& L = d->layouts_[b];
+    for (const auto& p : blocks[b]->outputs()) {
+      L.output_offset.push_back(static_cast<int>(signal));
+      L.output_width.push_back(p.width);
+      signal += p.width;
+      if (signal > kMaxTotal) break;
+    }
+    L.x_offset = static_cast<int>(xs);
+    L.x_size = blocks[b]->continuous_state_size();
+    L.xd_offset = static_cast<int>(xds);
+    L.xd_size = blocks[b]->discrete_state_size();
+    if (L.x_size < 0 || L.xd_size < 0 || L.x_size > kMaxTotal || L.xd_size > kMaxTotal)
+      diags.add("state.invalid", block_ptr(b), who(b) + " declares an invalid state size");
+    xs += std::max(0, L.x_size);
+    xds += std::max(0, L.xd_size);
+    if (signal > kMaxTotal || xs > kMaxTotal || xds > kMaxTotal) {
+      diags.add("diagram.too_large", block_ptr(b), "the diagram's signals or states exceed " + std::to_string(kMaxTotal) + " values");
+      break;
+    }
+  }
+  diags.throw_if_any();
+  d->signal_size_ = static_cast<int>(signal);
+  d->x_size_ = static_cast<int>(xs);
+  d->xd_size_ = static_cast<int>(xds);
+  for (int b = 0; b < nb; ++b) {
+    BlockLayout& L = d->layouts_[b];
+    for (int i = 0; i < blocks[b]->num_inputs(); ++i) {
+      auto [sb, sp] = source[b][i];
+      L.input_offset.push_back(d->layouts_[sb].output_offset[sp]);
+      L.input_width.push_back(blocks[sb]->output_port(sp).width);
+    }
+  }
+
+  // ---- sample times ----
+  {
+    for (int b = 0; b < nb; ++b) {
+      const SampleTime& st = blocks[b]->sample_time();
+      if (st.is_fixed_in_minor_step()) d->time_event_blocks_.push_back(b);
+      if (st.is_discrete()) {
+        if (!(std::isfinite(st.period) && st.period > 0))
+          diags.add("sample_time.invalid", block_ptr(b), who(b) + " has sample period " + std::to_string(st.period) + "; expected > 0");
+        else if (!(std::isfinite(st.offset) && st.offset >= 0 && st.offset < st.period))
+          diags.add("sample_time.invalid", block_ptr(b), who(b) + " has offset " + std::to_string(st.offset) + "; expected 0 <= offset < period");
+      }
+      if (blocks[b]->continuous_state_size() > 0 && !st.is_continuous() && !st.is_inherited())
+        diags.add("sample_time.invalid", block_ptr(b),
+                  who(b) + " has continuous state but a " + st.describe() + " sample time; blocks with continuous state are continuous");
+    }
+    diags.throw_if_any();
+    // Inheritance: all constant -> constant; any continuous -> continuous; several discrete rates
+    // or fixed-in-minor-step drivers -> fixed in minor step; one discrete rate -> that rate.
+    std::vector<char> done(nb, 0);
+    for (int b = 0; b < nb; ++b) {
+      if (!blocks[b]->sample_time().is_inherited()) done[b] = 1;
+      else if (blocks[b]->continuous_state_size() > 0) { blocks[b]->set_sample_time(SampleTime::continuous()); done[b] = 1; }
+    }
+    bool progress = true;
+    while (progress) {
+      progress = false;
+      for (int b = 0; b < nb; ++b) {
+        if (done[b]) continue;
+        bool ready = true, any_cont = false, any_fim = false, mixed = false;
+        const SampleTime* disc = nullptr;
+        for (int i = 0; i < blocks[b]->num_inputs() && ready; ++i) {
+          int sb = source[b][i].first;
+          if (!done[sb]) { ready = false; break; }
+          const SampleTime& s = blocks[sb]->sample_time();
+          if (s.is_continuous()) any_cont = true;
+          else if (s.is_fixed_in_minor_step()) any_fim = true;
+          else if (s.is_discrete()) {
+            if (disc && !(*disc == s)) mixed = true;
+            disc = &s;
+          }
+        }
+        if (!ready) continue;
+        SampleTime st = SampleTime::constant();
+        if (any_cont) st = SampleTime::continuous();
+        else if (any_fim || mixed) st = SampleTime::fixed_in_minor_step();
+        else if (disc) st = *disc;
+        blocks[b]->set_sample_time(st);
+        done[b] = 1;
+        progress = true;
+      }
+    }
+    // A loop of inherited blocks with no other driver: evaluate them at every step (always
+    // correct for a stateless block).
+    for (int b = 0; b < nb; ++b)
+      if (!done[b]) blocks[b]->set_sample_time(SampleTime::continuous());
+
+    // Distinct discrete rates and the base tick.
+    std::vector<double> times;
+    for (int b = 0; b < nb; ++b) {
+      const SampleTime& st = blocks[b]->sample_time();
+      if (!st.is_discrete()) continue;
+      times.push_back(st.period);
+      if (st.offset > 0) times.push_back(st.offset);
+    }
+    if (!times.empty()) {
+      const double smallest = *std::min_element(times.begin(), times.end());
+      double base = 0;
+      for (long long q = 1; q <= kMaxBaseTicksPerPeriod && base == 0; ++q) {
+        const double cand = smallest / static_cast<double>(q);
+        bool ok = true;
+        for (double t : times) {
+          const double r = t / cand;
+          if (std::fabs(r - std::round(r)) > 1e-9 * std::max(1.0, r)) { ok = false; break; }
+        }
+        if (ok) base = cand;
+      }
+      if (base == 0) {
+        std::string ps;
+        for (double t : times) ps += (ps.empty() ? "" : ", ") + std::to_string(t);
+        diags.add("sample_time.incommensurate", "",
+                  "the sample periods and offsets (" + ps + " s) have no common base tick of at least smallest/" +
+                      std::to_string(kMaxBaseTicksPerPeriod) + "; use periods that are multiples of a common step");
+        diags.throw_if_any();
+      }
+      d->base_period_ = base;
+    }
+    d->block_rate_.assign(nb, kRateContinuous);
+    for (int b = 0; b < nb; ++b) {
+      const SampleTime& st = blocks[b]->sample_time();
+      if (st.is_constant()) { d->block_rate_[b] = kRateConstant; continue; }
+      if (st.is_fixed_in_minor_step()) { d->block_rate_[b] = kRateFixedInMinorStep; continue; }
+      if (!st.is_discrete()) { d->has_continuous_blocks_ = true; continue; }
+      int r = -1;
+      for (std::size_t k = 0; k < d->rates_.size(); ++k)
+        if (d->rates_[k].period == st.period && d->rates_[k].offset == st.offset) r = static_cast<int>(k);
+      if (r < 0) {
+        Rate rate;
+        rate.period = st.period;
+        rate.offset = st.offset;
+        rate.period_ticks = std::llround(st.period / d->base_period_);
+        rate.offset_ticks = std::llround(st.offset / d->base_period_);
+        d->rates_.push_back(rate);
+        r = static_cast<int>(d->rates_.size()) - 1;
+      }
+      d->block_rate_[b] = r;
+    }
+  }
+
+  // ---- execution order (direct feedthrough) ----
+  {
+    // edge sb -> b when input i of b feeds an output of b directly
+    std::vector<std::vector<std::pair<int, int>>> out_edges(nb);  // (to block, to port)
+    std::vector<int> indegree(nb, 0);
+    auto feeds = [&](int b, int i) {
+      for (int o = 0; o < blocks[b]->num_outputs(); ++o)
+        if (blocks[b]->has_direct_feedthrough(i, o)) return true;
+      return false;
+    };
+    for (int b = 0; b < nb; ++b)
+      for (int i = 0; i < blocks[b]->num_inputs(); ++i)
+        if (feeds(b, i)) {
+          out_edges[source[b][i].first].push_back({b, i});
+          ++indegree[b];
+        }
+    std::priority_queue<int, std::vector<int>, std::greater<int>> ready;
+    for (int b = 0; b < nb; ++b)
+      if (indegree[b] == 0) ready.push(b);
+    while (!ready.empty()) {
+      int b = ready.top();
+      ready.pop();
+      d->order_.push_back(b);
+      for (auto [t, i] : out_edges[b])
+        if (--indegree[t] == 0) ready.push(t);
+    }
+    if (static_cast<int>(d->order_.size()) != nb) {
+      // Every block left has indegree > 0: each lies on or behind a cycle. Walk back along
+      // feedthrough edges from one until a block repeats; that is a cycle. Report each once.
+      std::vector<char> reported(nb, 0);
+      for (int start = 0; start < nb; ++start) {
+        if (indegree[start] == 0 || reported[start]) continue;
+        std::vector<int> path;             // blocks walked backwards
+        std::vector<int> via;              // input port used to step back
+        std::map<int, int> seen;
+        int b = start;
+        while (!seen.count(b)) {
+          seen[b] = static_cast<int>(path.size());
+          path.push_back(b);
+          int step_port = -1;
+          for (int i = 0; i < blocks[b]->num_inputs(); ++i)
+            if (feeds(b, i) && indegree[source[b][i].first] > 0) { step_port = i; break; }
+          via.push_back(step_port);
+          b = source[b][step_port].first;
+        }
+        // cycle: path[seen[b]] ... path.back(), walked against the signal flow
+        std::vector<int> cyc(path.begin() + seen[b], path.end());
+        std::vector<int> cyc_via(via.begin() + seen[b], via.end());
+        bool again = false;
+        for (int x : cyc) again = again || reported[x];
+        for (int x : cyc) reported[x] = 1;
+        if (again) continue;
+        std::string text;
+        std::string first_ptr;
+        // Print along the signal flow: from the last walked block forwards.
+        for (int k = static_cast<int>(cyc.size()) - 1; k >= 0; --k) {
+          int blk = cyc[k];
+          int port = cyc_via[k];
+          auto [sb, sp] = source[blk][port];
+          if (first_ptr.empty()) first_ptr = source_pointer[blk][port];
+          if (text.empty()) text = blocks[sb]->id() + "." + blocks[sb]->output_port(sp).name;
+          text += " -> " + blocks[blk]->id() + "." + blocks[blk]->input(port).name;
+          int next_out = 0;
+          int nxt = k > 0 ? cyc[k - 1] : cyc.back();
+          int nxt_port = k > 0 ? cyc_via[k - 1] : cyc_via.back();
+          next_out = source[nxt][nxt_port].second;
+          text += " -> " + blocks[blk]->id() + "." + blocks[blk]->output_port(next_out).name;
+        }
+        diags.add("algebraic_loop", first_ptr,
+                  "algebraic loop: " + text +
+                      "; every block on it passes its input straight to its output. Break it with a unit_delay, a "
+                      "zero_order_hold or an integrator, or, in your own block, declare that the input does not feed the "
+                      "output directly (set_direct_feedthrough)");
+      }
+      diags.throw_if_any();
+    }
+  }
+
+  // ---- recorders ----
+  for (int b = 0; b < nb; ++b) {
+    const auto* cols = blocks[b]->recorded_columns();
+    if (!cols) continue;
+    int total = 0;
+    for (int i = 0; i < blocks[b]->num_inputs(); ++i) total += d->layouts_[b].input_width[i];
+    if (static_cast<int>(cols->size()) != total) {
+      diags.add("block.invalid", block_ptr(b), who(b) + " records " + std::to_string(cols->size()) + " columns but its inputs carry " + std::to_string(total) + " values");
+      continue;
+    }
+    d->recorders_.push_back({b, blocks[b]->id(), *cols});
+  }
+  diags.throw_if_any();
+  return d;
+}
+
+std::unique_ptr<Diagram> build_diagram(const DiagramSpec& spec, const Registry& registry) {
+  Diagnostics diags;
+  DiagramBuilder builder;
+  builder.set_name(spec.name);
+  for (const auto& bs : spec.blocks) {
+    BlockConfig config;
+    config.id = bs.id;
+    for (const auto& c : spec.connections) {
+      if (c.to.block != bs.id) continue;
+      config.connected_inputs.push_back(c.to.port);
+      config.input_sources[c.to.port] = c.from.text();
+    }
+    auto block = registry.create(bs.type, std::move(config), bs.params, bs.pointer, diags);
+    if (block) builder.add_block(bs.id, std::move(block), bs.pointer);
+  }
+  auto with_lines = [&](std::vector<Diagnostic> list) {
+    if (spec.line_of)
+      for (auto& d : list)
+        if (d.line == 0 && !d.pointer.empty()) d.line = spec.line_of(d.pointer);
+    return DiagramError(std::move(list));
+  };
+  if (!diags.empty()) throw with_lines(diags.list());
+  for (const auto& c : spec.connections) builder.connect(c.from, c.to, c.pointer);
+  try {
+    return builder.build();
+  } catch (const DiagramError& e) {
+    throw with_lines(e.diagnostics());
+  }
+}
+
+}  // namespace blockflow

@@ -1,0 +1,88 @@
+#include "json_lines.h"
+
+#include <vector>
+
+namespace blockflow::detail {
+
+std::string escape_pointer_token(const std::string& token) {
+  std::string out;
+  for (char c : token) {
+    if (c == '~') out += "~0";
+    else if (c == '/') out += "~1";
+    else out += c;
+  }
+  return out;
+}
+
+JsonLines::JsonLines(const std::string& text, int max_depth) {
+  struct Frame {
+    bool object;
+    std::string key;
+    long index = 0;
+    bool expect_key;
+  };
+  std::vector<Frame> stack;
+  int line = 1;
+  auto pointer = [&]() {
+    std::string p;
+    for (const auto& f : stack) p += "/" + (f.object ? escape_pointer_token(f.key) : std::to_string(f.index));
+    return p;
+  };
+  auto record = [&]() {
+    if (static_cast<int>(stack.size()) <= max_depth) lines_.emplace(pointer(), line);
+  };
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const char c = text[i];
+    if (c == '\n') { ++line; continue; }
+    if (c == ' ' || c == '\t' || c == '\r') continue;
+    if (c == '"') {
+      std::string s;
+      for (++i; i < n && text[i] != '"'; ++i) {
+        if (text[i] == '\\' && i + 1 < n) ++i;
+        if (text[i] == '\n') ++line;
+        s += text[i];
+      }
+      if (!stack.empty() && stack.back().object && stack.back().expect_key) {
+        stack.back().key = std::move(s);
+      } else {
+        record();
+      }
+      continue;
+    }
+    if (c == ':') { if (!stack.empty()) stack.back().expect_key = false; continue; }
+    if (c == ',') {
+      if (!stack.empty()) {
+        if (stack.back().object) stack.back().expect_key = true;
+        else ++stack.back().index;
+      }
+      continue;
+    }
+    if (c == '{' || c == '[') {
+      record();
+      stack.push_back({c == '{', "", 0, c == '{'});
+      continue;
+    }
+    if (c == '}' || c == ']') {
+      if (!stack.empty()) stack.pop_back();
+      continue;
+    }
+    record();  // number or literal
+    while (i + 1 < n && text[i + 1] != ',' && text[i + 1] != '}' && text[i + 1] != ']' && text[i + 1] != '\n' &&
+           text[i + 1] != ' ')
+      ++i;
+  }
+}
+
+int JsonLines::line(const std::string& pointer) const {
+  std::string p = pointer;
+  while (true) {
+    auto it = lines_.find(p);
+    if (it != lines_.end()) return it->second;
+    if (p.empty()) return 0;
+    auto slash = p.rfind('/');
+    p = slash == std::string::npos ? std::string() : p.substr(0, slash);
+  }
+}
+
+}  // namespace blockflow::detail

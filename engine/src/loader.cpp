@@ -1,0 +1,460 @@
+// Diagram file -> DiagramSpec. Checks the file's structure (keys, types, versions, ids, the
+// syntax of port references, $parameter references); the Registry and the DiagramBuilder check
+// the rest. Every problem is collected before anything is thrown.
+#include <cmath>
+#include <fstream>
+#include <memory>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "blockflow/diagram_spec.h"
+#include "json_lines.h"
+
+namespace blockflow {
+
+namespace {
+
+using nlohmann::json;
+using detail::escape_pointer_token;
+
+constexpr std::size_t kMaxBlocks = 1'000'000;
+constexpr std::size_t kMaxFileBytes = 256u << 20;  // 256 MiB
+
+bool is_identifier(const std::string& s) {
+  static const std::regex re("[A-Za-z_][A-Za-z0-9_]*");
+  return s.size() <= 128 && std::regex_match(s, re);
+}
+
+std::string type_name(const json& v) {
+  switch (v.type()) {
+    case json::value_t::null: return "null";
+    case json::value_t::boolean: return "boolean";
+    case json::value_t::number_integer:
+    case json::value_t::number_unsigned:
+    case json::value_t::number_float: return "number";
+    case json::value_t::string: return "string";
+    case json::value_t::array: return "array";
+    case json::value_t::object: return "object";
+    default: return "value";
+  }
+}
+
+// Levenshtein distance, for "did you mean".
+std::size_t distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string suggest(const std::string& word, const std::vector<std::string>& known) {
+  std::string best;
+  std::size_t best_d = 3;
+  for (const auto& k : known) {
+    std::size_t d = distance(word, k);
+    if (d < best_d) { best_d = d; best = k; }
+  }
+  return best.empty() ? "" : "; did you mean '" + best + "'?";
+}
+
+std::string list(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+class Loader {
+ public:
+  Loader(const std::string& text, std::string source) : text_(text), source_(std::move(source)) {}
+
+  DiagramSpec load(const LoadOptions& options) {
+    DiagramSpec spec;
+    json doc;
+    if (text_.size() > kMaxFileBytes) {
+      add("json.too_large", "", "the file is " + std::to_string(text_.size() >> 20) + " MiB; diagrams are limited to " +
+                                    std::to_string(kMaxFileBytes >> 20) + " MiB");
+      diags_.throw_if_any();
+    }
+    try {
+      doc = json::parse(text_);
+    } catch (const json::parse_error& e) {
+      // e.byte is the offset of the error; turn it into a line for the message.
+      int line = 1;
+      for (std::size_t i = 0; i < std::min<std::size_t>(e.byte, text_.size()); ++i)
+        if (text_[i] == '\n') ++line;
+      std::string what = e.what();
+      auto pos = what.find("] ");
+      if (pos != std::string::npos) what = what.substr(pos + 2);
+      diags_.add("json.parse", "", source_ + " is not valid JSON: " + what, line);
+      diags_.throw_if_any();
+    }
+    lines_ = detail::JsonLines(text_, 5);
+
+    if (!doc.is_object()) {
+      add("diagram.type", "", "a diagram file must hold a JSON object, got " + type_name(doc));
+      diags_.throw_if_any();
+    }
+    apply_overrides(doc, options);
+    diags_.throw_if_any();
+
+    static const std::vector<std::string> top_keys = {"$schema",    "blockflow",   "name",    "description", "parameters",
+                                                      "simulation", "blocks",      "connections", "plugins", "ui"};
+    check_keys(doc, "", top_keys, "the diagram");
+
+    // --- version ---
+    if (!doc.contains("blockflow")) {
+      add("diagram.version", "", "missing \"blockflow\": the format version, expected \"blockflow\": 1");
+    } else if (const json& v = doc["blockflow"]; !v.is_number_integer() && !v.is_number_unsigned()) {
+      add("diagram.version", "/blockflow", "expected the format version as an integer (1), got " + type_name(v));
+    } else if (v.get<long long>() != kDiagramFormatVersion) {
+      add("diagram.version", "/blockflow",
+          "this file is written for diagram format " + v.dump() + "; this blockflow reads format " +
+              std::to_string(kDiagramFormatVersion));
+      diags_.throw_if_any();  // a different format: nothing else can be trusted
+    }
+
+    // --- name, description ---
+    if (doc.contains("name")) {
+      const json& n = doc["name"];
+      static const std::regex safe("[A-Za-z0-9_][A-Za-z0-9_.-]*");
+      if (!n.is_string()) add("diagram.type", "/name", "expected a string, got " + type_name(n));
+      else if (n.get<std::string>().size() > 128 || !std::regex_match(n.get<std::string>(), safe))
+        add("diagram.name", "/name", "the name is used as a folder name: letters, digits, '_', '-', '.' only, got " + n.dump());
+      else spec.name = n.get<std::string>();
+    }
+    if (spec.name.empty()) {
+      std::string stem = std::filesystem::path(source_).stem().string();
+      spec.name = stem.empty() ? "diagram" : stem;
+    }
+    if (doc.contains("description")) {
+      if (!doc["description"].is_string()) add("diagram.type", "/description", "expected a string, got " + type_name(doc["description"]));
+      else spec.description = doc["description"].get<std::string>();
+    }
+
+    // --- parameters ---
+    if (doc.contains("parameters")) {
+      const json& p = doc["parameters"];
+      if (!p.is_object()) {
+        add("diagram.type", "/parameters", "expected an object of name: value, got " + type_name(p));
+      } else {
+        for (const auto& [name, value] : p.items()) {
+          const std::string ptr = "/parameters/" + escape_pointer_token(name);
+          if (!is_identifier(name)) add("diagram.parameter", ptr, "parameter names are identifiers (letters, digits, '_'), got \"" + name + "\"");
+          if (value.is_null() || value.is_object())
+            add("diagram.parameter", ptr, "expected a number, string, boolean or array, got " + type_name(value));
+          else if (value.is_string() && is_reference(value.get<std::string>()))
+            add("diagram.parameter", ptr, "a diagram parameter cannot refer to another (" + value.get<std::string>() + ")");
+        }
+        spec.parameters = p;
+      }
+    }
+
+    // --- simulation ---
+    if (!doc.contains("simulation")) {
+      add("diagram.missing", "", "missing \"simulation\": expected an object with at least \"t_end\" (s)");
+    } else {
+      read_simulation(doc["simulation"], spec);
+    }
+
+    // --- blocks ---
+    std::map<std::string, std::string> ids;  // id -> pointer
+    if (!doc.contains("blocks")) {
+      add("diagram.missing", "", "missing \"blocks\": expected an array of blocks");
+    } else if (!doc["blocks"].is_array()) {
+      add("diagram.type", "/blocks", "expected an array of blocks, got " + type_name(doc["blocks"]));
+    } else if (doc["blocks"].empty()) {
+      add("diagram.empty", "/blocks", "the diagram has no blocks");
+    } else if (doc["blocks"].size() > kMaxBlocks) {
+      add("diagram.too_large", "/blocks", "at most " + std::to_string(kMaxBlocks) + " blocks, got " + std::to_string(doc["blocks"].size()));
+    } else {
+      const json& blocks = doc["blocks"];
+      for (std::size_t i = 0; i < blocks.size(); ++i) {
+        const std::string ptr = "/blocks/" + std::to_string(i);
+        const json& b = blocks[i];
+        if (!b.is_object()) {
+          add("diagram.type", ptr, "expected a block object {\"id\", \"type\", \"params\"}, got " + type_name(b));
+          continue;
+        }
+        check_keys(b, ptr, {"id", "type", "params", "description", "ui"}, "a block");
+        BlockSpec bs;
+        bs.pointer = ptr;
+        bs.line = lines_.line(ptr);
+        bool ok = true;
+        if (!b.contains("id")) { add("diagram.missing", ptr, "the block has no \"id\""); ok = false; }
+        else if (!b["id"].is_string()) { add("diagram.type", ptr + "/id", "expected a string, got " + type_name(b["id"])); ok = false; }
+        else {
+          bs.id = b["id"].get<std::string>();
+          if (!is_identifier(bs.id)) {
+            add("block.bad_id", ptr + "/id",
+                "block ids are identifiers (a letter or '_', then letters, digits, '_'; at most 128), got " + b["id"].dump());
+            ok = false;
+          } else if (auto [it, inserted] = ids.emplace(bs.id, ptr); !inserted) {
+            add("block.duplicate_id", ptr + "/id", "block id '" + bs.id + "' is already used by " + it->second);
+            ok = false;
+          }
+        }
+        const std::string who = bs.id.empty() ? "the block" : "block '" + bs.id + "'";
+        if (!b.contains("type")) { add("diagram.missing", ptr, who + " has no \"type\""); ok = false; }
+        else if (!b["type"].is_string()) { add("diagram.type", ptr + "/type", "expected a string, got " + type_name(b["type"])); ok = false; }
+        else bs.type = b["type"].get<std::string>();
+        if (b.contains("description") && !b["description"].is_string())
+          add("diagram.type", ptr + "/description", "expected a string, got " + type_name(b["description"]));
+        if (b.contains("params")) {
+          if (!b["params"].is_object()) {
+            add("diagram.type", ptr + "/params", "expected an object of name: value, got " + type_name(b["params"]));
+            ok = false;
+          } else {
+            bs.params = resolve(b["params"], ptr + "/params", spec.parameters);
+          }
+        }
+        if (ok) spec.blocks.push_back(std::move(bs));
+      }
+    }
+
+    // --- connections ---
+    if (doc.contains("connections")) {
+      const json& cs = doc["connections"];
+      if (!cs.is_array()) {
+        add("diagram.type", "/connections", "expected an array of {\"from\": \"block.port\", \"to\": \"block.port\"}, got " + type_name(cs));
+      } else {
+        for (std::size_t i = 0; i < cs.size(); ++i) {
+          const std::string ptr = "/connections/" + std::to_string(i);
+          const json& c = cs[i];
+          if (!c.is_object()) {
+            add("diagram.type", ptr, "expected {\"from\": \"block.port\", \"to\": \"block.port\"}, got " + type_name(c));
+            continue;
+          }
+          check_keys(c, ptr, {"from", "to", "ui"}, "a connection");
+          ConnectionSpec cspec;
+          cspec.pointer = ptr;
+          cspec.line = lines_.line(ptr);
+          bool ok = read_port_ref(c, "from", ptr, cspec.from);
+          ok = read_port_ref(c, "to", ptr, cspec.to) && ok;
+          if (ok) spec.connections.push_back(std::move(cspec));
+        }
+      }
+    }
+
+    // --- plugins ---
+    if (doc.contains("plugins")) {
+      const json& p = doc["plugins"];
+      if (!p.is_array()) add("diagram.type", "/plugins", "expected an array of library paths, got " + type_name(p));
+      else
+        for (std::size_t i = 0; i < p.size(); ++i) {
+          if (!p[i].is_string()) add("diagram.type", "/plugins/" + std::to_string(i), "expected a string, got " + type_name(p[i]));
+          else spec.plugins.push_back(p[i].get<std::string>());
+        }
+    }
+
+    diags_.throw_if_any();
+    spec.source = source_;
+    spec.document = std::move(doc);
+    auto lines = std::make_shared<detail::JsonLines>(std::move(lines_));
+    spec.line_of = [lines](const std::string& pointer) { return lines->line(pointer); };
+    return spec;
+  }
+
+ private:
+  void add(std::string id, std::string pointer, std::string message) {
+    int line = lines_.line(pointer);
+    diags_.add(std::move(id), std::move(pointer), std::move(message), line);
+  }
+
+  static bool is_reference(const std::string& s) { return s.size() > 1 && s[0] == '$' && s[1] != '$'; }
+
+  void check_keys(const json& obj, const std::string& ptr, const std::vector<std::string>& allowed, const std::string& what) {
+    for (const auto& [key, value] : obj.items()) {
+      if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
+      add("diagram.unknown_key", ptr + "/" + escape_pointer_token(key),
+          "unknown key \"" + key + "\" in " + what + suggest(key, allowed) + " (allowed: " + list(allowed) + ")");
+    }
+  }
+
+  // Replaces every "$name" string by the diagram parameter; "$$..." is a literal "$...".
+  json resolve(const json& v, const std::string& ptr, const json& params) {
+    if (v.is_string()) {
+      const std::string s = v.get<std::string>();
+      if (s.size() > 1 && s[0] == '$' && s[1] == '$') return s.substr(1);
+      if (is_reference(s)) {
+        const std::string name = s.substr(1);
+        if (params.is_object() && params.contains(name)) return params[name];
+        std::vector<std::string> known;
+        if (params.is_object())
+          for (const auto& [k, x] : params.items()) known.push_back(k);
+        add("param.unresolved", ptr,
+            "\"" + s + "\" refers to diagram parameter '" + name + "', which is not defined" + suggest(name, known) +
+                (known.empty() ? " (the diagram has no \"parameters\")" : " (defined: " + list(known) + ")"));
+        return v;
+      }
+      return v;
+    }
+    if (v.is_array()) {
+      json out = json::array();
+      for (std::size_t i = 0; i < v.size(); ++i) out.push_back(resolve(v[i], ptr + "/" + std::to_string(i), params));
+      return out;
+    }
+    if (v.is_object()) {
+      json out = json::object();
+      for (const auto& [k, x] : v.items()) out[k] = resolve(x, ptr + "/" + escape_pointer_token(k), params);
+      return out;
+    }
+    return v;
+  }
+
+  void read_simulation(const json& sim_raw, DiagramSpec& spec) {
+    if (!sim_raw.is_object()) {
+      add("diagram.type", "/simulation", "expected an object with \"t_end\", \"solver\", ..., got " + type_name(sim_raw));
+      return;
+    }
+    check_keys(sim_raw, "/simulation", {"t_end", "solver", "max_step", "rtol", "atol", "min_step", "initial_step"},
+               "\"simulation\"");
+    const json sim = resolve(sim_raw, "/simulation", spec.parameters);
+    SimulationSettings& s = spec.simulation;
+    auto number = [&](const char* key, double& out, bool required, const char* unit) {
+      const std::string ptr = std::string("/simulation/") + key;
+      if (!sim.contains(key)) {
+        if (required) add("diagram.missing", "/simulation", std::string("missing \"") + key + "\": expected a number > 0 (" + unit + ")");
+        return;
+      }
+      const json& v = sim[key];
+      if (!v.is_number()) {
+        add("sim.value", ptr, std::string("expected a number > 0 (") + unit + "), got " + type_name(v) + " " + v.dump());
+        return;
+      }
+      double x = v.get<double>();
+      if (!std::isfinite(x) || x <= 0.0) {
+        add("sim.value", ptr, std::string("expected a number > 0 (") + unit + "), got " + v.dump());
+        return;
+      }
+      out = x;
+    };
+    number("t_end", s.t_end, true, "s");
+    number("max_step", s.max_step, false, "s");
+    number("rtol", s.rtol, false, "relative tolerance");
+    number("atol", s.atol, false, "absolute tolerance");
+    number("min_step", s.min_step, false, "s");
+    number("initial_step", s.initial_step, false, "s");
+    if (sim.contains("solver")) {
+      static const std::vector<std::string> solvers = {"euler", "rk4", "dopri45"};
+      const json& v = sim["solver"];
+      if (!v.is_string() || std::find(solvers.begin(), solvers.end(), v.get<std::string>()) == solvers.end())
+        add("sim.solver", "/simulation/solver",
+            "expected one of: " + list(solvers) + ", got " + v.dump() +
+                (v.is_string() ? suggest(v.get<std::string>(), solvers) : ""));
+      else s.solver = v.get<std::string>();
+    }
+    if (s.max_step > 0 && s.min_step > 0 && s.min_step > s.max_step)
+      add("sim.value", "/simulation/min_step", "min_step must not exceed max_step");
+  }
+
+  bool read_port_ref(const json& c, const char* key, const std::string& ptr, PortRef& out) {
+    const std::string p = ptr + "/" + key;
+    if (!c.contains(key)) {
+      add("diagram.missing", ptr, std::string("the connection has no \"") + key + "\": expected \"block.port\"");
+      return false;
+    }
+    if (!c[key].is_string()) {
+      add("diagram.type", p, "expected \"block.port\", got " + type_name(c[key]));
+      return false;
+    }
+    const std::string s = c[key].get<std::string>();
+    const auto dot = s.find('.');
+    out.block = s.substr(0, dot);
+    out.port = dot == std::string::npos ? "" : s.substr(dot + 1);
+    if (!is_identifier(out.block) || (dot != std::string::npos && !is_identifier(out.port))) {
+      add("connect.syntax", p, "expected \"block.port\" (or \"block\" for a block with one port), got \"" + s + "\"");
+      return false;
+    }
+    return true;
+  }
+
+  void apply_overrides(json& doc, const LoadOptions& options) {
+    for (const Override& o : options.overrides) {
+      const auto dot = o.target.find('.');
+      if (dot == std::string::npos) {
+        if (!doc.contains("parameters") || !doc["parameters"].is_object() || !doc["parameters"].contains(o.target)) {
+          std::vector<std::string> known;
+          if (doc.contains("parameters") && doc["parameters"].is_object())
+            for (const auto& [k, v] : doc["parameters"].items()) known.push_back(k);
+          diags_.add("cli.set", "/parameters",
+                     "--set " + o.target + ": the diagram has no parameter '" + o.target + "'" + suggest(o.target, known) +
+                         (known.empty() ? "" : " (defined: " + list(known) + ")") + "; use --set block.param=value for a block's");
+          continue;
+        }
+        doc["parameters"][o.target] = o.value;
+        continue;
+      }
+      const std::string id = o.target.substr(0, dot), name = o.target.substr(dot + 1);
+      json* target = nullptr;
+      if (doc.contains("blocks") && doc["blocks"].is_array())
+        for (auto& b : doc["blocks"])
+          if (b.is_object() && b.contains("id") && b["id"] == id) target = &b;
+      if (!target && id == "simulation") {
+        if (!doc.contains("simulation") || !doc["simulation"].is_object()) doc["simulation"] = json::object();
+        doc["simulation"][name] = o.value;
+        continue;
+      }
+      if (!target) {
+        diags_.add("cli.set", "/blocks", "--set " + o.target + ": the diagram has no block '" + id + "'");
+        continue;
+      }
+      if (!target->contains("params") || !(*target)["params"].is_object()) (*target)["params"] = json::object();
+      (*target)["params"][name] = o.value;
+    }
+    if (options.t_end) {
+      if (!doc.contains("simulation") || !doc["simulation"].is_object()) doc["simulation"] = json::object();
+      doc["simulation"]["t_end"] = *options.t_end;
+    }
+  }
+
+  const std::string& text_;
+  std::string source_;
+  detail::JsonLines lines_;
+  Diagnostics diags_;
+};
+
+}  // namespace
+
+Override Override::parse(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw DiagramError("cli.set", "", "--set expects NAME=VALUE or BLOCK.PARAM=VALUE, got \"" + text + "\"");
+  Override o;
+  o.target = text.substr(0, eq);
+  const std::string value = text.substr(eq + 1);
+  try {
+    o.value = nlohmann::json::parse(value);
+  } catch (const nlohmann::json::parse_error&) {
+    o.value = value;  // not JSON: a string
+  }
+  return o;
+}
+
+DiagramSpec parse_diagram(const std::string& text, const std::string& source_name, const LoadOptions& options) {
+  return Loader(text, source_name).load(options);
+}
+
+DiagramSpec load_diagram_file(const std::filesystem::path& path, const LoadOptions& options) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw DiagramError("file.not_found", "", path.string() + ": no such file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw DiagramError("file.read", "", path.string() + ": cannot be read");
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxFileBytes)
+    throw DiagramError("json.too_large", "", path.string() + " is " + std::to_string(size >> 20) +
+                                                 " MiB; diagrams are limited to " + std::to_string(kMaxFileBytes >> 20) + " MiB");
+  std::ostringstream os;
+  os << in.rdbuf();
+  DiagramSpec spec = parse_diagram(os.str(), path.string(), options);
+  spec.source = path;
+  return spec;
+}
+
+}  // namespace blockflow

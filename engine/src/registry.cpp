@@ -1,0 +1,140 @@
+#include "blockflow/registry.h"
+
+#include <algorithm>
+#include <cctype>
+
+namespace blockflow {
+
+int BlockConfig::highest_numbered_input() const {
+  int best = 0;
+  for (const auto& name : connected_inputs) {
+    if (name.size() < 2 || name[0] != 'u') continue;
+    if (!std::all_of(name.begin() + 1, name.end(), [](unsigned char c) { return std::isdigit(c); })) continue;
+    if (name.size() > 8) continue;  // absurd numbers are reported as unknown ports later
+    best = std::max(best, std::stoi(name.substr(1)));
+  }
+  return best;
+}
+
+Registry::~Registry() {
+  types_.clear();  // factories first: their code may live in a plugin library kept alive below
+  while (!keep_alive_.empty()) keep_alive_.pop_back();
+}
+
+void Registry::add(BlockTypeInfo info) {
+  info.owner = current_owner_;
+  if (info.type.empty()) throw DiagramError("registry.invalid", "", "a block type needs a name (owner " + info.owner + ")");
+  if (!info.factory)
+    throw DiagramError("registry.invalid", "", "block type '" + info.type + "' (owner " + info.owner + ") has no factory");
+  for (std::size_t i = 0; i < info.params.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j)
+      if (info.params[i].name == info.params[j].name)
+        throw DiagramError("registry.invalid", "",
+                           "block type '" + info.type + "' declares parameter '" + info.params[i].name + "' twice");
+    const auto& p = info.params[i];
+    if (p.default_value) {
+      std::string e = check_param_value(p, *p.default_value);
+      if (!e.empty())
+        throw DiagramError("registry.invalid", "",
+                           "block type '" + info.type + "': default of parameter '" + p.name + "' is invalid: " + e);
+    }
+  }
+  auto it = types_.find(info.type);
+  if (it != types_.end())
+    throw DiagramError("registry.duplicate", "",
+                       "block type '" + info.type + "' is registered twice: by " + it->second.owner + " and by " +
+                           info.owner);
+  std::string name = info.type;
+  types_.emplace(std::move(name), std::move(info));
+}
+
+const BlockTypeInfo* Registry::find(const std::string& type) const {
+  auto it = types_.find(type);
+  return it == types_.end() ? nullptr : &it->second;
+}
+
+std::vector<const BlockTypeInfo*> Registry::types() const {
+  std::vector<const BlockTypeInfo*> out;
+  for (const auto& [name, info] : types_) out.push_back(&info);
+  return out;
+}
+
+Params Registry::check_params(const BlockTypeInfo& info, const std::string& block_id, const nlohmann::json& raw,
+                              const std::string& pointer, Diagnostics& diags) const {
+  nlohmann::json values = nlohmann::json::object();
+  const std::string who = "block '" + block_id + "' (" + info.type + ")";
+  if (!raw.is_object()) {
+    diags.add("diagram.type", pointer, who + ": params must be an object");
+    return Params(values);
+  }
+  for (const auto& [name, value] : raw.items()) {
+    auto spec = std::find_if(info.params.begin(), info.params.end(), [&](const ParamSpec& p) { return p.name == name; });
+    if (spec == info.params.end()) {
+      std::string known;
+      for (const auto& p : info.params) known += (known.empty() ? "" : ", ") + p.name;
+      diags.add("param.unknown", pointer + "/" + name,
+                who + " has no parameter '" + name + "'; known: " + (known.empty() ? "(none)" : known));
+      continue;
+    }
+    std::string e = check_param_value(*spec, value);
+    if (!e.empty()) {
+      std::string unit = spec->unit.empty() ? "" : " [" + spec->unit + "]";
+      diags.add("param.type", pointer + "/" + name, who + " parameter '" + name + "'" + unit + ": " + e);
+      continue;
+    }
+    values[name] = value;
+  }
+  for (const auto& p : info.params) {
+    if (values.contains(p.name) || raw.contains(p.name)) continue;
+    if (p.default_value) {
+      values[p.name] = *p.default_value;
+    } else if (!p.optional) {
+      std::string unit = p.unit.empty() ? "" : " [" + p.unit + "]";
+      diags.add("param.missing", pointer + "/" + p.name,
+                who + " needs parameter '" + p.name + "'" + unit + ": " + to_string(p.type) +
+                    (p.doc.empty() ? "" : " (" + p.doc + ")"));
+    }
+  }
+  return Params(values);
+}
+
+std::unique_ptr<Block> Registry::create(const std::string& type, BlockConfig config, const nlohmann::json& raw_params,
+                                        const std::string& block_pointer, Diagnostics& diags) const {
+  const BlockTypeInfo* info = find(type);
+  if (!info) {
+    std::string near;
+    for (const auto& [name, i] : types_)
+      if (name.find(type) != std::string::npos || type.find(name) != std::string::npos) near += (near.empty() ? "" : ", ") + name;
+    diags.add("block.unknown_type", block_pointer + "/type",
+              "block '" + config.id + "' has unknown type '" + type + "'" +
+                  (near.empty() ? "" : "; did you mean: " + near) + " (`blockflow blocks` lists the types)");
+    return nullptr;
+  }
+  const std::size_t before = diags.size();
+  config.params = check_params(*info, config.id, raw_params, block_pointer + "/params", diags);
+  if (diags.size() != before) return nullptr;
+  const std::string who = "block '" + config.id + "' (" + type + ")";
+  try {
+    std::unique_ptr<Block> block = info->factory(config);
+    if (!block) {
+      diags.add("block.factory", block_pointer, who + ": the factory of '" + type + "' returned no block");
+      return nullptr;
+    }
+    block->set_identity(config.id, type);
+    return block;
+  } catch (const ParamError& e) {
+    diags.add(e.id(), block_pointer + "/params/" + e.param(), who + " parameter '" + e.param() + "': " + e.what());
+  } catch (const BlockError& e) {
+    diags.add(e.id(), block_pointer, who + ": " + e.what());
+  } catch (const DiagramError& e) {
+    for (auto d : e.diagnostics()) {
+      if (d.pointer.empty()) d.pointer = block_pointer;
+      diags.add(std::move(d));
+    }
+  } catch (const std::exception& e) {
+    diags.add("block.factory", block_pointer, who + ": could not be created: " + e.what());
+  }
+  return nullptr;
+}
+
+}  // namespace blockflow

@@ -1,0 +1,21 @@
+#pragma once
+#include "blockflow/solver.h"
+
+namespace blockflow::solvers {
+
+class FixedStep : public Solver {
+ public:
+  enum class Method { Euler, RK4 };
+  FixedStep(Method method, double max_step);
+  const char* name() const override { return method_ == Method::Euler ? "euler" : "rk4"; }
+  bool variable_step() const override { return false; }
+  void resize(int n) override;
+  double step(OdeSystem& f, double t, double t_target, Eigen::VectorXd& x) override;
+
+ private:
+  Method method_;
+  double max_step_;
+  Eigen::VectorXd k1_, k2_, k3_, k4_, tmp_;
+};
+
+}  // namespace blockflow::solvers

@@ -1,0 +1,320 @@
+// blockflow: run, check and inspect block diagrams.
+//   blockflow run D [--out DIR] [--set NAME=VALUE]... [--t-end T]
+//   blockflow validate D [--set ...]
+//   blockflow blocks [TYPE]
+//   blockflow graph D
+// Exit codes: 0 success; 2 invalid diagram or usage; 3 failure during the run.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include "blockflow/diagram_builder.h"
+#include "blockflow/errors.h"
+#include "blockflow/observer.h"
+#include "blockflow/registry.h"
+#include "blockflow/simulator.h"
+
+namespace bf = blockflow;
+
+namespace {
+
+constexpr int kExitOk = 0, kExitInvalid = 2, kExitRun = 3;
+
+bf::Simulator* g_running = nullptr;
+
+extern "C" void on_signal(int) {
+  if (g_running) g_running->request_stop();
+}
+
+void print_diagnostics(const bf::DiagramError& e, const std::string& source) {
+  for (const auto& d : e.diagnostics()) std::fprintf(stderr, "%s\n", d.format().c_str());
+  std::fprintf(stderr, "%s: %zu error%s\n", source.empty() ? "blockflow" : source.c_str(), e.diagnostics().size(),
+               e.diagnostics().size() == 1 ? "" : "s");
+}
+
+struct Common {
+  std::string diagram;
+  std::vector<std::string> sets;
+  std::optional<double> t_end;
+};
+
+bf::LoadOptions load_options(const Common& c) {
+  bf::LoadOptions o;
+  for (const auto& s : c.sets) o.overrides.push_back(bf::Override::parse(s));
+  o.t_end = c.t_end;
+  return o;
+}
+
+void write_file_atomically(const std::filesystem::path& path, const std::string& text) {
+  const auto tmp = std::filesystem::path(path.string() + ".tmp");
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) throw bf::RunError("output.io", "cannot write " + tmp.string());
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw bf::RunError("output.io", "cannot rename " + tmp.string() + ": " + ec.message());
+}
+
+std::string seconds_text(double s) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.3g", s);
+  return buf;
+}
+
+int cmd_run(const Common& c, const std::string& out_opt, bool quiet) {
+  bf::Registry registry;
+  bf::register_builtin_blocks(registry);
+  bf::DiagramSpec spec;
+  std::unique_ptr<bf::Diagram> diagram;
+  try {
+    spec = bf::load_diagram_file(c.diagram, load_options(c));
+    diagram = bf::build_diagram(spec, registry);
+  } catch (const bf::DiagramError& e) {
+    print_diagnostics(e, c.diagram);
+    return kExitInvalid;
+  }
+  const std::filesystem::path out = out_opt.empty() ? std::filesystem::path("out") / spec.name : std::filesystem::path(out_opt);
+  std::unique_ptr<bf::Simulator> sim;
+  try {
+    sim = std::make_unique<bf::Simulator>(*diagram, spec.simulation);
+  } catch (const bf::DiagramError& e) {
+    print_diagnostics(e, c.diagram);
+    return kExitInvalid;
+  }
+  bf::CsvObserver csv(out);
+  sim->add_observer(&csv);
+
+  const auto start = std::chrono::steady_clock::now();
+  auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  const bool tty = !quiet && isatty(STDERR_FILENO);
+  bool progress_shown = false;
+  double last_print = 0.0;
+  if (tty) {
+    sim->set_progress_callback([&](double t) {
+      const double w = wall();
+      if (w < 1.0 || w - last_print < 0.2) return;
+      last_print = w;
+      progress_shown = true;
+      std::fprintf(stderr, "\r  t = %.6g / %.6g s (%3.0f%%)  %.1f s wall ", t, spec.simulation.t_end,
+                   100.0 * t / spec.simulation.t_end, w);
+      std::fflush(stderr);
+    });
+  }
+
+  g_running = sim.get();
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::string error;
+  int code = kExitOk;
+  try {
+    sim->run();
+    if (sim->stopped()) {
+      error = "interrupted at t = " + std::to_string(sim->context().t) + " s";
+      code = kExitRun;
+    }
+  } catch (const bf::RunError& e) {
+    error = e.format();
+    code = kExitRun;
+  } catch (const std::exception& e) {
+    error = std::string("error[run.failed] ") + e.what();
+    code = kExitRun;
+  }
+  g_running = nullptr;
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  const double wall_s = wall();
+  if (progress_shown) std::fprintf(stderr, "\r%60s\r", "");
+
+  nlohmann::json summary = {
+      {"diagram", spec.name},
+      {"source", spec.source.string()},
+      {"completed", code == kExitOk},
+      {"t_end", spec.simulation.t_end},
+      {"t_reached", sim->context().t},
+      {"steps", sim->steps()},
+      {"major_steps", sim->major_steps()},
+      {"solver", spec.simulation.solver},
+      {"max_step", sim->settings().max_step},
+      {"wall_s", wall_s},
+      {"metrics", nlohmann::json::object()},
+  };
+  nlohmann::json scopes = nlohmann::json::object();
+  for (const auto& r : diagram->recorders()) scopes[r.id] = r.id + ".csv";
+  summary["scopes"] = scopes;
+  if (!error.empty()) summary["error"] = error;
+  try {
+    csv.commit();  // every row written is a finished step, also after a failure
+    write_file_atomically(out / "summary.json", summary.dump(2) + "\n");
+  } catch (const bf::RunError& e) {
+    std::fprintf(stderr, "%s\n", e.format().c_str());
+    return kExitRun;
+  }
+  if (code != kExitOk) {
+    std::fprintf(stderr, "%s\n", error.c_str());
+    std::fprintf(stderr, "blockflow: the run did not complete; the rows up to t = %s s are in %s/ (summary.json: \"completed\": false)\n",
+                 seconds_text(sim->context().t).c_str(), out.string().c_str());
+    return code;
+  }
+  if (!quiet)
+    std::printf("%s: %lld steps, %s s simulated in %s s wall -> %s/\n", spec.name.c_str(), sim->steps(),
+                seconds_text(sim->context().t).c_str(), seconds_text(wall_s).c_str(), out.string().c_str());
+  return kExitOk;
+}
+
+int cmd_validate(const Common& c) {
+  bf::Registry registry;
+  bf::register_builtin_blocks(registry);
+  try {
+    auto spec = bf::load_diagram_file(c.diagram, load_options(c));
+    auto diagram = bf::build_diagram(spec, registry);
+    bf::Simulator sim(*diagram, spec.simulation);  // checks the simulation settings too
+    std::string rates;
+    for (const auto& r : diagram->rates()) rates += (rates.empty() ? "" : ", ") + seconds_text(r.period) + " s";
+    std::printf("%s: valid: %d blocks, %zu connections, %d continuous states, discrete rates: %s\n", spec.name.c_str(),
+                diagram->num_blocks(), diagram->connections().size(), diagram->continuous_state_size(),
+                rates.empty() ? "none" : rates.c_str());
+    return kExitOk;
+  } catch (const bf::DiagramError& e) {
+    print_diagnostics(e, c.diagram);
+    return kExitInvalid;
+  }
+}
+
+std::string default_text(const bf::ParamSpec& p) {
+  if (p.default_value) return p.default_value->dump();
+  return p.optional ? "(optional)" : "(required)";
+}
+
+int cmd_blocks(const std::string& type) {
+  bf::Registry registry;
+  bf::register_builtin_blocks(registry);
+  if (type.empty()) {
+    for (const auto* info : registry.types()) {
+      std::string first = info->doc.substr(0, std::min(info->doc.find(". "), info->doc.find('\n')));
+      std::printf("%-18s %-11s %s\n", info->type.c_str(), info->category.c_str(), first.c_str());
+    }
+    return kExitOk;
+  }
+  const bf::BlockTypeInfo* info = registry.find(type);
+  if (!info) {
+    std::fprintf(stderr, "error[block.unknown_type] no block type '%s'; `blockflow blocks` lists them\n", type.c_str());
+    return kExitInvalid;
+  }
+  std::printf("%s (%s, from %s)\n\n%s\n\n", info->type.c_str(), info->category.c_str(), info->owner.c_str(), info->doc.c_str());
+  auto ports = [](const char* title, const std::vector<bf::PortDoc>& ps) {
+    std::printf("%s:\n", title);
+    if (ps.empty()) std::printf("  (none)\n");
+    for (const auto& p : ps) std::printf("  %-12s width %-10s %s\n", p.name.c_str(), p.width.c_str(), p.doc.c_str());
+  };
+  ports("inputs", info->inputs);
+  ports("outputs", info->outputs);
+  std::printf("parameters:\n");
+  if (info->params.empty()) std::printf("  (none)\n");
+  for (const auto& p : info->params) {
+    std::string c = p.constraint.describe();
+    std::string line = "  " + p.name + "  " + bf::to_string(p.type) + ", default " + default_text(p);
+    if (!p.unit.empty()) line += ", unit " + p.unit;
+    if (!c.empty()) line += ", " + c;
+    std::printf("%s\n      %s\n", line.c_str(), p.doc.c_str());
+  }
+  return kExitOk;
+}
+
+std::string dot_escape(const std::string& s) {
+  std::string o;
+  for (char ch : s) {
+    if (ch == '"' || ch == '\\') o += '\\';
+    o += ch;
+  }
+  return o;
+}
+
+int cmd_graph(const Common& c) {
+  bf::Registry registry;
+  bf::register_builtin_blocks(registry);
+  try {
+    auto spec = bf::load_diagram_file(c.diagram, load_options(c));
+    auto d = bf::build_diagram(spec, registry);
+    std::printf("digraph \"%s\" {\n  rankdir=LR;\n  node [shape=box, fontname=\"Helvetica\"];\n", dot_escape(spec.name).c_str());
+    for (int b = 0; b < d->num_blocks(); ++b) {
+      const auto& blk = d->block(b);
+      std::printf("  \"%s\" [label=\"%s\\n(%s)\"];\n", dot_escape(blk.id()).c_str(), dot_escape(blk.id()).c_str(),
+                  dot_escape(blk.type()).c_str());
+    }
+    for (const auto& cn : d->connections()) {
+      const auto& f = d->block(cn.from_block);
+      const auto& t = d->block(cn.to_block);
+      std::printf("  \"%s\" -> \"%s\" [label=\"%s -> %s (%d)\"];\n", dot_escape(f.id()).c_str(), dot_escape(t.id()).c_str(),
+                  dot_escape(f.output_port(cn.from_port).name).c_str(), dot_escape(t.input(cn.to_port).name).c_str(),
+                  d->layout(cn.from_block).output_width[cn.from_port]);
+    }
+    std::printf("}\n");
+    return kExitOk;
+  } catch (const bf::DiagramError& e) {
+    print_diagnostics(e, c.diagram);
+    return kExitInvalid;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"blockflow: a block-diagram simulation engine"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("blockflow ") + BLOCKFLOW_VERSION);
+
+  Common run_c, val_c, graph_c;
+  std::string out;
+  bool quiet = false;
+  auto add_common = [](CLI::App* sub, Common& c) {
+    sub->add_option("diagram", c.diagram, "diagram file (.json)")->required();
+    sub->add_option("--set", c.sets, "override a parameter: NAME=VALUE (diagram parameter), BLOCK.PARAM=VALUE, or simulation.KEY=VALUE")
+        ->take_all();
+    sub->add_option("--t-end", c.t_end, "override simulation.t_end (s)");
+  };
+  auto* run = app.add_subcommand("run", "run a diagram; writes one CSV per scope and summary.json");
+  add_common(run, run_c);
+  run->add_option("--out", out, "output folder (default out/<diagram name>/)");
+  run->add_flag("-q,--quiet", quiet, "print nothing on success");
+  auto* validate = app.add_subcommand("validate", "check a diagram as run would, without running it");
+  add_common(validate, val_c);
+  std::string type;
+  auto* blocks = app.add_subcommand("blocks", "list the block types, or describe one");
+  blocks->add_option("type", type, "block type");
+  auto* graph = app.add_subcommand("graph", "print the diagram as Graphviz DOT");
+  add_common(graph, graph_c);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitInvalid;
+  }
+  try {
+    if (*run) return cmd_run(run_c, out, quiet);
+    if (*validate) return cmd_validate(val_c);
+    if (*blocks) return cmd_blocks(type);
+    if (*graph) return cmd_graph(graph_c);
+  } catch (const bf::DiagramError& e) {
+    print_diagnostics(e, "");
+    return kExitInvalid;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error[internal] %s\n", e.what());
+    return kExitRun;
+  }
+  return kExitInvalid;
+}
