@@ -146,6 +146,7 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
   // widths stops progress, blocks with some known inputs resolve early from those.
   {
     std::vector<char> final_done(nb, 0), failed(nb, 0);
+    std::set<std::pair<int, int>> assumed_scalar;  // (block, input) taken as width 1
     auto input_widths = [&](int b) {
       std::vector<int> w(blocks[b]->num_inputs());
       for (int i = 0; i < blocks[b]->num_inputs(); ++i) {
@@ -192,6 +193,21 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
           if (outputs_known(b)) progress = true;
         }
       }
+      if (progress) continue;
+      // A loop in which every block inherits (integrator -> gain -> integrator): as Simulink
+      // does, take the first such block's unknown inputs as scalars. The check below reports
+      // it if the loop later turns out wider.
+      for (int b = 0; b < nb && !progress; ++b) {
+        if (final_done[b] || failed[b] || outputs_known(b)) continue;
+        auto w = input_widths(b);
+        for (int i = 0; i < static_cast<int>(w.size()); ++i)
+          if (w[i] == kInheritWidth) {
+            w[i] = 1;
+            assumed_scalar.insert({b, i});
+          }
+        call(b, w);
+        if (outputs_known(b)) progress = true;
+      }
     }
     for (int b = 0; b < nb; ++b) {
       if (failed[b]) continue;
@@ -217,7 +233,12 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
       Block& T = *blocks[cn.to_block];
       int fw = F.output_port(cn.from_port).width;
       int tw = T.input(cn.to_port).width;
-      if (tw != kInheritWidth && tw != fw) {
+      if (assumed_scalar.count({cn.to_block, cn.to_port}) && fw != 1) {
+        diags.add("width.unresolved", source_pointer[cn.to_block][cn.to_port],
+                  "the widths around " + who(cn.to_block) + " cannot be inferred: every block in its loop inherits its "
+                  "width; it was taken as 1, but " + F.id() + "." + F.output_port(cn.from_port).name + " has width " +
+                  std::to_string(fw) + ". Give one block in the loop an explicit width (a vector 'initial')");
+      } else if (tw != kInheritWidth && tw != fw) {
         diags.add("connect.width", source_pointer[cn.to_block][cn.to_port],
                   F.id() + "." + F.output_port(cn.from_port).name + " (width " + width_text(fw) + ") -> " + T.id() + "." +
                       T.input(cn.to_port).name + " (width " + width_text(tw) + "): widths must match; " + who(cn.to_block) +

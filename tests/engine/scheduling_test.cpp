@@ -1,0 +1,209 @@
+// Sample times and the phase order of the major step.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "blockflow/diagram_builder.h"
+#include "blockflow/simulator.h"
+#include "engine/test_blocks.h"
+
+namespace blockflow::testing {
+namespace {
+
+SimulationSettings settings(double t_end, const char* solver = "rk4", double max_step = 0.0) {
+  SimulationSettings s;
+  s.t_end = t_end;
+  s.solver = solver;
+  s.max_step = max_step;
+  return s;
+}
+
+// Hits lie in [0, t_end): a 0.01 s block hits exactly 50 000 times in 500 s.
+TEST(Scheduling, DiscreteHitCountIsExactOver500Seconds) {
+  DiagramBuilder b;
+  b.add_block("count", std::make_unique<Counter>(SampleTime::discrete(0.01)));
+  auto d = b.build();
+  Simulator sim(*d, settings(500.0));
+  sim.run();
+  EXPECT_EQ(sim.context().xd[0], 50000.0);
+  EXPECT_EQ(sim.hits(0), 50000);
+  EXPECT_EQ(sim.context().t, 500.0);
+}
+
+// Adding 0.01 fifty thousand times drifts; counting ticks does not.
+TEST(Scheduling, HitTimesDoNotDrift) {
+  DiagramBuilder b;
+  b.add_block("clock", std::make_unique<Time>(SampleTime::discrete(0.01)));
+  b.add_block("probe", std::make_unique<Probe>(SampleTime::discrete(0.01)));
+  b.connect("clock.y", "probe.u");
+  auto d = b.build();
+  Simulator sim(*d, settings(500.0));
+  MemoryRecorder rec;
+  sim.add_observer(&rec);
+  sim.run();
+  const auto& tr = rec.trace("probe");
+  ASSERT_EQ(tr.t.size(), 50000u);
+  double summed = 0.0;
+  for (int k = 0; k < 50000; ++k) summed += 0.01;
+  EXPECT_GT(std::fabs(summed - 500.0), 1e-10);  // what float addition would have done
+  EXPECT_EQ(tr.t.back(), 49999 * 0.01);
+  EXPECT_EQ(tr.rows.back()[0], 49999 * 0.01);
+}
+
+// Two rates and an offset: every hit at exactly offset + n period, counts by hand.
+TEST(Scheduling, TwoRateDiagramHitsAtExactTimes) {
+  DiagramBuilder b;
+  b.add_block("fast_clock", std::make_unique<Time>(SampleTime::discrete(0.01)));
+  b.add_block("fast", std::make_unique<Probe>(SampleTime::discrete(0.01)));
+  b.add_block("slow_clock", std::make_unique<Time>(SampleTime::discrete(0.025, 0.005)));
+  b.add_block("slow", std::make_unique<Probe>(SampleTime::discrete(0.025, 0.005)));
+  b.connect("fast_clock.y", "fast.u");
+  b.connect("slow_clock.y", "slow.u");
+  auto d = b.build();
+  EXPECT_DOUBLE_EQ(d->base_period(), 0.005);
+  ASSERT_EQ(d->rates().size(), 2u);
+  Simulator sim(*d, settings(1.0));
+  MemoryRecorder rec;
+  sim.add_observer(&rec);
+  sim.run();
+  const auto& fast = rec.trace("fast");
+  const auto& slow = rec.trace("slow");
+  ASSERT_EQ(fast.t.size(), 100u);  // 0 ... 0.99
+  ASSERT_EQ(slow.t.size(), 40u);   // 0.005, 0.030, ..., 0.980
+  for (std::size_t n = 0; n < fast.t.size(); ++n) EXPECT_NEAR(fast.t[n], 0.01 * n, 1e-15);
+  for (std::size_t n = 0; n < slow.t.size(); ++n) {
+    EXPECT_NEAR(slow.t[n], 0.005 + 0.025 * n, 1e-15);
+    EXPECT_EQ(slow.rows[n][0], slow.t[n]);
+  }
+}
+
+TEST(Scheduling, IncommensurateRatesAreRejected) {
+  DiagramBuilder b;
+  b.add_block("a", std::make_unique<Counter>(SampleTime::discrete(1.0)));
+  b.add_block("b", std::make_unique<Counter>(SampleTime::discrete(M_PI)));
+  try {
+    b.build();
+    FAIL();
+  } catch (const DiagramError& e) {
+    EXPECT_TRUE(e.has("sample_time.incommensurate")) << e.what();
+  }
+}
+
+// An inherited-rate block driven by a discrete one runs at that rate and holds in between:
+// the probe at 0.001 s sees a staircase.
+TEST(Scheduling, InheritedRateFollowsItsDriverAndHolds) {
+  DiagramBuilder b;
+  b.add_block("clock", std::make_unique<Time>(SampleTime::discrete(0.1)));
+  b.add_block("scale", std::make_unique<Scale>(2.0));
+  b.add_block("probe", std::make_unique<Probe>(SampleTime::discrete(0.05)));
+  b.connect("clock.y", "scale.u");
+  b.connect("scale.y", "probe.u");
+  auto d = b.build();
+  EXPECT_EQ(d->rate_of(d->find_block("scale")), d->rate_of(d->find_block("clock")));
+  Simulator sim(*d, settings(0.5));
+  MemoryRecorder rec;
+  sim.add_observer(&rec);
+  sim.run();
+  const auto& tr = rec.trace("probe");
+  ASSERT_EQ(tr.t.size(), 10u);
+  for (std::size_t n = 0; n < 10; ++n) EXPECT_NEAR(tr.rows[n][0], 2.0 * 0.1 * static_cast<double>(n / 2), 1e-15) << n;
+}
+
+// Outputs -> updates -> observers: an accumulator y(k) = xd(k), xd(k+1) = xd(k) + u(k) fed
+// by its own output plus one gives 0, 1, 3, 7, ... only if the outputs of step k are
+// computed before its update.
+class Accumulator : public Block {
+ public:
+  Accumulator() {
+    add_input("u", 1);
+    add_output("y", 1);
+    set_no_direct_feedthrough();
+    set_discrete_state_size(1);
+    set_sample_time(SampleTime::discrete(1.0));
+  }
+  void output(const BlockContext& c) const override { c.out(0) = c.xd(); }
+  void update(const BlockContext& c, Vector xd) const override { xd[0] += c.in_scalar(0); }
+};
+
+class PlusOne : public Block {
+ public:
+  PlusOne() {
+    add_input("u", 1);
+    add_output("y", 1);
+  }
+  void output(const BlockContext& c) const override { c.out_scalar(0) = c.in_scalar(0) + 1.0; }
+};
+
+TEST(Scheduling, PhaseOrderOutputsThenUpdatesThenObservers) {
+  DiagramBuilder b;
+  b.add_block("acc", std::make_unique<Accumulator>());
+  b.add_block("inc", std::make_unique<PlusOne>());
+  b.add_block("probe", std::make_unique<Probe>(SampleTime::discrete(1.0)));
+  b.connect("acc.y", "inc.u");
+  b.connect("inc.y", "acc.u");
+  b.connect("acc.y", "probe.u");
+  auto d = b.build();
+  Simulator sim(*d, settings(5.0));
+  MemoryRecorder rec;
+  sim.add_observer(&rec);
+  sim.run();
+  const auto& tr = rec.trace("probe");
+  // xd: 0 -> 0 + 1 = 1 -> 1 + 2 = 3 -> 3 + 4 = 7 -> 15; the observer sees the output of the
+  // step, computed before its update.
+  ASSERT_EQ(tr.t.size(), 5u);
+  const double expected[] = {0, 1, 3, 7, 15};
+  for (int k = 0; k < 5; ++k) EXPECT_EQ(tr.rows[k][0], expected[k]);
+  EXPECT_EQ(sim.context().xd[0], 31.0);
+}
+
+// A continuous probe records every major step, t = 0 and t_end included; fixed-step solvers
+// take equal steps no longer than max_step between hits.
+TEST(Scheduling, FixedStepSubdividesEquallyBetweenHits) {
+  Eigen::MatrixXd A(1, 1);
+  A << 0.0;
+  Eigen::VectorXd x0(1);
+  x0 << 1.0;
+  DiagramBuilder b;
+  b.add_block("ode", std::make_unique<LinearOde>(A, x0));
+  b.add_block("probe", std::make_unique<Probe>(SampleTime::continuous()));
+  b.add_block("tick", std::make_unique<Counter>(SampleTime::discrete(0.1)));
+  b.connect("ode.y", "probe.u");
+  auto d = b.build();
+  Simulator sim(*d, settings(0.25, "rk4", 0.04));
+  MemoryRecorder rec;
+  sim.add_observer(&rec);
+  sim.run();
+  // [0, 0.1]: 3 steps of 1/30; [0.1, 0.2]: 3 steps; [0.2, 0.25]: 2 steps of 0.025.
+  const auto& t = rec.trace("probe").t;
+  ASSERT_EQ(t.size(), 9u);
+  EXPECT_EQ(sim.steps(), 8);
+  EXPECT_EQ(t[0], 0.0);
+  EXPECT_NEAR(t[1], 0.1 / 3, 1e-15);
+  EXPECT_EQ(t[3], 0.1);
+  EXPECT_EQ(t[6], 0.2);
+  EXPECT_NEAR(t[7], 0.225, 1e-15);
+  EXPECT_EQ(t[8], 0.25);
+}
+
+// A run can be paused and resumed: advance_to(a) then advance_to(b) gives the same hits as
+// one run when a is a hit time.
+TEST(Scheduling, AdvanceInTwoPartsMatchesOneRun) {
+  auto make = [] {
+    DiagramBuilder b;
+    b.add_block("count", std::make_unique<Counter>(SampleTime::discrete(0.01)));
+    return b.build();
+  };
+  auto d1 = make();
+  Simulator one(*d1, settings(2.0));
+  one.run();
+  auto d2 = make();
+  Simulator two(*d2, settings(2.0));
+  two.advance_to(1.0);
+  EXPECT_EQ(two.context().xd[0], 101.0);  // hits at 0 ... 1.00 inclusive
+  two.advance_to(2.0);
+  EXPECT_EQ(two.context().xd[0], one.context().xd[0]);
+  EXPECT_EQ(one.context().xd[0], 200.0);
+}
+
+}  // namespace
+}  // namespace blockflow::testing

@@ -1,0 +1,186 @@
+// Solvers against analytic solutions.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "blockflow/diagram_builder.h"
+#include "blockflow/simulator.h"
+#include "engine/test_blocks.h"
+
+namespace blockflow::testing {
+namespace {
+
+// Final state of x' = A x from x0 over [0, t_end].
+Eigen::VectorXd integrate(const Eigen::MatrixXd& A, const Eigen::VectorXd& x0, SimulationSettings s) {
+  DiagramBuilder b;
+  b.add_block("ode", std::make_unique<LinearOde>(A, x0));
+  auto d = b.build();
+  Simulator sim(*d, s);
+  sim.run();
+  EXPECT_EQ(sim.context().t, s.t_end);
+  return sim.context().x;
+}
+
+SimulationSettings fixed(const char* solver, double h, double t_end) {
+  SimulationSettings s;
+  s.solver = solver;
+  s.max_step = h;
+  s.t_end = t_end;
+  return s;
+}
+
+// x' = -x, x(0) = 1: x(t) = exp(-t).
+TEST(Rk4, DecayErrorShrinks16TimesWhenTheStepHalves) {
+  Eigen::MatrixXd A(1, 1);
+  A << -1.0;
+  Eigen::VectorXd x0(1);
+  x0 << 1.0;
+  const double exact = std::exp(-2.0);
+  const double e1 = std::fabs(integrate(A, x0, fixed("rk4", 0.1, 2.0))[0] - exact);
+  const double e2 = std::fabs(integrate(A, x0, fixed("rk4", 0.05, 2.0))[0] - exact);
+  const double e3 = std::fabs(integrate(A, x0, fixed("rk4", 0.025, 2.0))[0] - exact);
+  // 4th order: the ratio tends to 2^4 = 16 as h -> 0.
+  EXPECT_NEAR(e1 / e2, 16.0, 1.0);
+  EXPECT_NEAR(e2 / e3, 16.0, 0.5);
+  EXPECT_LT(e3, 1e-7);
+}
+
+// x'' + 2 zeta w x' + w^2 x = 0 as a first-order system; exact solution by hand.
+Eigen::Vector2d damped_exact(double t, double w, double zeta) {
+  const double wd = w * std::sqrt(1 - zeta * zeta);
+  const double a = zeta * w;
+  // x(0) = 1, v(0) = 0: x = e^{-a t}(cos wd t + a/wd sin wd t)
+  const double x = std::exp(-a * t) * (std::cos(wd * t) + a / wd * std::sin(wd * t));
+  const double v = -std::exp(-a * t) * (w * w / wd) * std::sin(wd * t);
+  return {x, v};
+}
+
+TEST(Rk4, DampedOscillatorErrorShrinks16TimesWhenTheStepHalves) {
+  const double w = 3.0, zeta = 0.2;
+  Eigen::MatrixXd A(2, 2);
+  A << 0, 1, -w * w, -2 * zeta * w;
+  Eigen::VectorXd x0(2);
+  x0 << 1, 0;
+  const Eigen::Vector2d exact = damped_exact(5.0, w, zeta);
+  const double e1 = (integrate(A, x0, fixed("rk4", 0.02, 5.0)) - exact).norm();
+  const double e2 = (integrate(A, x0, fixed("rk4", 0.01, 5.0)) - exact).norm();
+  EXPECT_NEAR(e1 / e2, 16.0, 1.0);
+  EXPECT_LT(e2, 1e-7);
+}
+
+TEST(Euler, DecayErrorHalvesWhenTheStepHalves) {
+  Eigen::MatrixXd A(1, 1);
+  A << -1.0;
+  Eigen::VectorXd x0(1);
+  x0 << 1.0;
+  const double exact = std::exp(-1.0);
+  const double e1 = std::fabs(integrate(A, x0, fixed("euler", 0.001, 1.0))[0] - exact);
+  const double e2 = std::fabs(integrate(A, x0, fixed("euler", 0.0005, 1.0))[0] - exact);
+  EXPECT_NEAR(e1 / e2, 2.0, 0.01);
+  // One Euler step is exactly x (1 - h).
+  EXPECT_DOUBLE_EQ(integrate(A, x0, fixed("euler", 0.5, 0.5))[0], 0.5);
+}
+
+TEST(Dopri45, WithinToleranceOfTheAnalyticSolution) {
+  const double w = 3.0, zeta = 0.2;
+  Eigen::MatrixXd A(2, 2);
+  A << 0, 1, -w * w, -2 * zeta * w;
+  Eigen::VectorXd x0(2);
+  x0 << 1, 0;
+  const Eigen::Vector2d exact = damped_exact(5.0, w, zeta);
+  for (double tol : {1e-4, 1e-6, 1e-8}) {
+    SimulationSettings s;
+    s.solver = "dopri45";
+    s.t_end = 5.0;
+    s.rtol = tol;
+    s.atol = tol;
+    const double err = (integrate(A, x0, s) - exact).cwiseAbs().maxCoeff();
+    // Global error of a well-behaved non-stiff problem stays within a small multiple of the
+    // local tolerance over a few periods.
+    EXPECT_LT(err, 10 * tol) << "tol " << tol;
+  }
+}
+
+TEST(Dopri45, TakesFewerStepsWhenTheToleranceIsLooser) {
+  Eigen::MatrixXd A(1, 1);
+  A << -1.0;
+  Eigen::VectorXd x0(1);
+  x0 << 1.0;
+  auto steps = [&](double tol) {
+    DiagramBuilder b;
+    b.add_block("ode", std::make_unique<LinearOde>(A, x0));
+    auto d = b.build();
+    SimulationSettings s;
+    s.solver = "dopri45";
+    s.t_end = 10.0;
+    s.rtol = tol;
+    s.atol = tol;
+    Simulator sim(*d, s);
+    sim.run();
+    EXPECT_NEAR(sim.context().x[0], std::exp(-10.0), 20 * tol);
+    return sim.steps();
+  };
+  EXPECT_LT(steps(1e-4), steps(1e-9));
+}
+
+// The solver must land exactly on every discrete hit, whatever its own step choice.
+TEST(Dopri45, LandsExactlyOnDiscreteHitsAndTEnd) {
+  Eigen::MatrixXd A(1, 1);
+  A << -0.5;
+  Eigen::VectorXd x0(1);
+  x0 << 1.0;
+  DiagramBuilder b;
+  b.add_block("ode", std::make_unique<LinearOde>(A, x0));
+  b.add_block("probe", std::make_unique<Probe>(SampleTime::discrete(0.3)));
+  b.connect("ode.y", "probe.u");
+  auto d = b.build();
+  SimulationSettings s;
+  s.solver = "dopri45";
+  s.t_end = 3.05;
+  s.rtol = 1e-8;
+  s.atol = 1e-10;
+  Simulator sim(*d, s);
+  MemoryRecorder rec;
+  sim.add_observer(&rec);
+  sim.run();
+  const auto& tr = rec.trace("probe");
+  ASSERT_EQ(tr.t.size(), 11u);  // 0, 0.3, ..., 3.0
+  for (std::size_t k = 0; k < tr.t.size(); ++k) {
+    EXPECT_EQ(tr.t[k], static_cast<double>(k) * 0.3);
+    EXPECT_NEAR(tr.rows[k][0], std::exp(-0.5 * tr.t[k]), 1e-7);
+  }
+  EXPECT_EQ(sim.context().t, 3.05);
+}
+
+TEST(Dopri45, FailsWithAClearErrorBelowMinStep) {
+  // x' = x^2 from 1 blows up at t = 1; the step size collapses before it.
+  class Blowup : public Block {
+   public:
+    Blowup() {
+      add_output("y", 1);
+      set_continuous_state_size(1);
+      set_sample_time(SampleTime::continuous());
+    }
+    void initialize(Vector x0, Vector) const override { x0[0] = 1.0; }
+    void output(const BlockContext& c) const override { c.out(0) = c.x(); }
+    void derivatives(const BlockContext& c, Vector xdot) const override { xdot[0] = c.x()[0] * c.x()[0]; }
+  };
+  DiagramBuilder b;
+  b.add_block("blow", std::make_unique<Blowup>());
+  auto d = b.build();
+  SimulationSettings s;
+  s.solver = "dopri45";
+  s.t_end = 2.0;
+  s.min_step = 1e-6;
+  Simulator sim(*d, s);
+  try {
+    sim.run();
+    FAIL() << "expected a RunError";
+  } catch (const RunError& e) {
+    EXPECT_TRUE(e.id() == "solver.min_step" || e.id() == "run.nonfinite") << e.id();
+    EXPECT_LT(sim.context().t, 1.0);
+  }
+}
+
+}  // namespace
+}  // namespace blockflow::testing
