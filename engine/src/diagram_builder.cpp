@@ -71,6 +71,7 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
   auto block_ptr = [&](int b) { return pointers[b]; };
 
   // ---- connections ----
+  std::set<std::string> partly_wired;  // blocks with a skipped connection: no "unconnected" claims
   // source[b][i] = (block, port) driving input i of block b, or (-1, -1)
   std::vector<std::vector<std::pair<int, int>>> source(nb);
   std::vector<std::vector<std::string>> source_pointer(nb);
@@ -90,6 +91,10 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
     return -1;
   };
   for (const auto& e : edges_) {
+    if (ignored_.count(e.from.block) || ignored_.count(e.to.block)) {  // already reported
+      partly_wired.insert(e.to.block);
+      continue;
+    }
     int fb = resolve_block(e.from, e.pointer, "from");
     int tb = resolve_block(e.to, e.pointer, "to");
     if (fb < 0 || tb < 0) continue;
@@ -122,7 +127,10 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
                   who(tb) + " has no input '" + e.to.port + "'" + hint + "; inputs: " + port_list(T.inputs()));
       }
     }
-    if (fp < 0 || tp < 0) continue;
+    if (fp < 0 || tp < 0) {
+      partly_wired.insert(e.to.block);  // do not also claim its inputs are unconnected
+      continue;
+    }
     if (source[tb][tp].first >= 0) {
       diags.add("connect.multiple_sources", e.pointer + "/to",
                 "input " + T.id() + "." + T.input(tp).name + " already has a source (" + source_pointer[tb][tp] +
@@ -135,7 +143,7 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
   }
   for (int b = 0; b < nb; ++b)
     for (int i = 0; i < blocks[b]->num_inputs(); ++i)
-      if (source[b][i].first < 0)
+      if (source[b][i].first < 0 && !partly_wired.count(blocks[b]->id()))
         diags.add("connect.unconnected", block_ptr(b),
                   "input " + blocks[b]->id() + "." + blocks[b]->input(i).name + " of " + who(b) +
                       " is not connected; every input needs a source (use a constant block for a fixed value)");
@@ -491,6 +499,7 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
 
 std::unique_ptr<Diagram> build_diagram(const DiagramSpec& spec, const Registry& registry) {
   Diagnostics diags;
+  diags.append(spec.deferred);
   DiagramBuilder builder;
   builder.set_name(spec.name);
   for (const auto& bs : spec.blocks) {
@@ -503,14 +512,17 @@ std::unique_ptr<Diagram> build_diagram(const DiagramSpec& spec, const Registry& 
     }
     auto block = registry.create(bs.type, std::move(config), bs.params, bs.pointer, diags);
     if (block) builder.add_block(bs.id, std::move(block), bs.pointer);
+    else builder.ignore_block(bs.id);
   }
+  for (const auto& id : spec.broken_blocks) builder.ignore_block(id);
   auto with_lines = [&](std::vector<Diagnostic> list) {
     if (spec.line_of)
       for (auto& d : list)
         if (d.line == 0 && !d.pointer.empty()) d.line = spec.line_of(d.pointer);
     return DiagramError(std::move(list));
   };
-  if (!diags.empty()) throw with_lines(diags.list());
+  // Go on after bad blocks: the connections' problems are reported too, in one list.
+  for (const auto& d : diags.list()) builder.add_diagnostic(d);
   for (const auto& c : spec.connections) builder.connect(c.from, c.to, c.pointer);
   try {
     return builder.build();

@@ -2,6 +2,7 @@
 // syntax of port references, $parameter references); the Registry and the DiagramBuilder check
 // the rest. Every problem is collected before anything is thrown.
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <memory>
 #include <regex>
@@ -91,7 +92,21 @@ class Loader {
       std::string what = e.what();
       auto pos = what.find("] ");
       if (pos != std::string::npos) what = what.substr(pos + 2);
-      diags_.add("json.parse", "", source_ + " is not valid JSON: " + what, line);
+      // "parse error at line 3, column 14: syntax error ..." -> keep the column, the line is
+      // the diagnostic's own field
+      static const std::regex at_line("parse error at line [0-9]+, (column [0-9]+): ");
+      what = std::regex_replace(what, at_line, "$1: ");
+      std::string printable;  // the offending bytes may not be text
+      for (unsigned char ch : what) {
+        if (ch >= 0x20 && ch < 0x7f) {
+          printable += static_cast<char>(ch);
+        } else {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\x%02x", ch);
+          printable += buf;
+        }
+      }
+      diags_.add("json.parse", "", source_ + " is not valid JSON: " + printable, line);
       diags_.throw_if_any();
     }
     lines_ = detail::JsonLines(text_, 5);
@@ -182,6 +197,7 @@ class Loader {
           continue;
         }
         check_keys(b, ptr, {"id", "type", "params", "description", "ui"}, "a block");
+        const std::size_t diags_before = diags_.size();
         BlockSpec bs;
         bs.pointer = ptr;
         bs.line = lines_.line(ptr);
@@ -213,7 +229,8 @@ class Loader {
             bs.params = resolve(b["params"], ptr + "/params", spec.parameters);
           }
         }
-        if (ok) spec.blocks.push_back(std::move(bs));
+        if (ok && diags_.size() == diags_before) spec.blocks.push_back(std::move(bs));
+        else if (!bs.id.empty()) spec.broken_blocks.push_back(bs.id);
       }
     }
 
@@ -252,7 +269,8 @@ class Loader {
         }
     }
 
-    diags_.throw_if_any();
+    if (!options.defer_errors) diags_.throw_if_any();
+    spec.deferred = diags_.list();
     spec.source = source_;
     spec.document = std::move(doc);
     auto lines = std::make_shared<detail::JsonLines>(std::move(lines_));

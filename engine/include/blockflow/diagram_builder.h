@@ -7,6 +7,7 @@
 //     cycle, port by port
 // Every problem is collected; build() throws one DiagramError holding all of them.
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,9 @@ class DiagramBuilder {
   void connect(PortRef from, PortRef to, std::string pointer = "");
   // Problems found so far (bad ids...) are reported with build()'s.
   void add_diagnostic(Diagnostic d) { diags_.add(std::move(d)); }
+  // A block that could not be made (its problem is already reported): connections to or from
+  // it are skipped rather than reported as unknown.
+  void ignore_block(std::string id) { ignored_.insert(std::move(id)); }
   std::unique_ptr<Diagram> build();  // single use; throws DiagramError
 
  private:
@@ -43,6 +47,7 @@ class DiagramBuilder {
   std::vector<Entry> entries_;
   std::vector<Edge> edges_;
   Diagnostics diags_;
+  std::set<std::string> ignored_;
   bool built_ = false;
 };
 

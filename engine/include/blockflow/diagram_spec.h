@@ -56,6 +56,10 @@ struct DiagramSpec {
   std::filesystem::path source;      // the file, when read from one
   nlohmann::json document;           // the whole (overridden) document, for tools
   std::function<int(const std::string&)> line_of;  // JSON pointer -> line in the file (0: unknown)
+  // With LoadOptions::defer_errors: the problems found while reading, reported by
+  // build_diagram together with its own, and the ids of the blocks they made unusable.
+  std::vector<Diagnostic> deferred;
+  std::vector<std::string> broken_blocks;
 };
 
 // One `--set` override: "block.param=value" or "param=value" (a diagram parameter). The value
@@ -69,6 +73,10 @@ struct Override {
 struct LoadOptions {
   std::vector<Override> overrides;
   std::optional<double> t_end;
+  // Keep going after a problem that does not make the whole file unreadable, so that
+  // build_diagram can report every problem at once (what the CLI does). Without it a spec is
+  // returned only when it is clean.
+  bool defer_errors = false;
 };
 
 // Parse text / a file into a spec. Throws DiagramError with every problem found.

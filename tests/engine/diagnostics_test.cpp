@@ -1,0 +1,179 @@
+// Rejected diagrams: the error id, the JSON pointer and the full message text are pinned, so
+// that they stay useful to the person reading them.
+#include <gtest/gtest.h>
+
+#include "support/test_util.h"
+
+namespace blockflow::testing {
+namespace {
+
+// A small valid frame around the blocks and connections under test.
+std::string diagram(const std::string& blocks, const std::string& connections, const std::string& extra = "") {
+  return R"({"blockflow": 1, "name": "t", )" + extra + R"("simulation": {"t_end": 1.0},
+  "blocks": )" + blocks + R"(,
+  "connections": )" + connections + "}";
+}
+
+std::string only(const std::string& text) {
+  auto d = rejection(text);
+  EXPECT_EQ(d.size(), 1u);
+  std::string all;
+  for (const auto& x : d) all += x.format() + "\n";
+  return all.empty() ? "" : all.substr(0, all.size() - 1);
+}
+
+TEST(Diagnostics, MalformedJson) {
+  EXPECT_EQ(only("{\"blockflow\": 1,\n \"blocks\": [ }"),
+            "error[json.parse] (diagram): test.json is not valid JSON: column 14: syntax error while parsing value - "
+            "unexpected '}'; expected '[', '{', or a literal (line 2)");
+}
+
+TEST(Diagnostics, GarbageBytesAreShownEscaped) {
+  EXPECT_EQ(only("\xff\xfe\x01"),
+            "error[json.parse] (diagram): test.json is not valid JSON: column 1: syntax error while parsing value - "
+            "invalid literal; last read: '\\xff' (line 1)");
+}
+
+TEST(Diagnostics, UnknownType) {
+  EXPECT_EQ(only(diagram(R"([{"id": "g", "type": "gian"}])", "[]")),
+            "error[block.unknown_type] /blocks/0/type: block 'g' has unknown type 'gian' (`blockflow blocks` lists "
+            "the types) (line 2)");
+}
+
+TEST(Diagnostics, UnknownParameterListsTheKnownOnes) {
+  EXPECT_EQ(only(diagram(R"([{"id": "g", "type": "saturation", "params": {"lower": -1, "uper": 2}},
+                             {"id": "c", "type": "constant"}])",
+                         R"([{"from": "c.y", "to": "g.u"}])")),
+            "error[param.unknown] /blocks/0/params/uper: block 'g' (saturation) has no parameter 'uper'; known: "
+            "lower, upper (line 2)");
+}
+
+TEST(Diagnostics, BadParameterValue) {
+  EXPECT_EQ(only(diagram(R"([{"id": "c", "type": "constant"},
+                             {"id": "hold", "type": "zero_order_hold", "params": {"period": 0}}])",
+                         R"([{"from": "c.y", "to": "hold.u"}])")),
+            "error[param.type] /blocks/1/params/period: block 'hold' (zero_order_hold) parameter 'period' [s]: "
+            "expected number > 0, got number 0 (line 3)");
+}
+
+TEST(Diagnostics, NaNWrittenAsAStringIsNotANumber) {
+  EXPECT_EQ(only(diagram(R"([{"id": "c", "type": "constant"},
+                             {"id": "k", "type": "gain", "params": {"k": "NaN"}}])",
+                         R"([{"from": "c.y", "to": "k.u"}])")),
+            "error[param.type] /blocks/1/params/k: block 'k' (gain) parameter 'k': expected matrix (number, array of "
+            "numbers, or array of rows), got string \"NaN\" (line 3)");
+}
+
+TEST(Diagnostics, DuplicateId) {
+  EXPECT_EQ(only(diagram(R"([{"id": "c", "type": "constant"}, {"id": "c", "type": "constant"}])", "[]")),
+            "error[block.duplicate_id] /blocks/1/id: block id 'c' is already used by /blocks/0 (line 2)");
+}
+
+TEST(Diagnostics, MissingDollarParameter) {
+  EXPECT_EQ(only(diagram(R"([{"id": "c", "type": "constant", "params": {"value": "$V0"}}])", "[]",
+                         R"("parameters": {"V": 1}, )")),
+            "error[param.unresolved] /blocks/0/params/value: \"$V0\" refers to diagram parameter 'V0', which is not "
+            "defined; did you mean 'V'? (defined: V) (line 2)");
+}
+
+TEST(Diagnostics, UnknownPortNamesTheAvailableOnes) {
+  EXPECT_EQ(only(diagram(R"([{"id": "c", "type": "constant"}, {"id": "k", "type": "gain"}])",
+                         R"([{"from": "c.y", "to": "k.in"}])")),
+            "error[connect.unknown_port] /connections/0/to: block 'k' (gain) has no input 'in'; inputs: u (line 3)");
+}
+
+TEST(Diagnostics, ConnectionFromAnInputSaysSo) {
+  auto d = rejection(diagram(R"([{"id": "c", "type": "constant"}, {"id": "k", "type": "gain"}, {"id": "k2", "type": "gain"}])",
+                             R"([{"from": "c.y", "to": "k.u"}, {"from": "k.u", "to": "k2.u"}])"));
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].format(),
+            "error[connect.unknown_port] /connections/1/from: block 'k' (gain) has no output 'u'; 'u' is an input, "
+            "connections go from an output; outputs: y (line 3)");
+}
+
+TEST(Diagnostics, WidthMismatchNamesBothEndsAndBothWidths) {
+  EXPECT_EQ(only(diagram(R"([{"id": "c", "type": "constant", "params": {"value": [1, 2, 3]}},
+                             {"id": "m", "type": "gain", "params": {"k": [[1, 0], [0, 1]]}}])",
+                         R"([{"from": "c.y", "to": "m.u"}])")),
+            "error[connect.width] /connections/0: c.y (width 3) -> m.u (width 2): widths must match; block 'm' (gain) "
+            "expects width 2 at u (line 4)");
+}
+
+TEST(Diagnostics, AlgebraicLoopListsTheWholeCycle) {
+  EXPECT_EQ(only(diagram(R"([{"id": "c", "type": "constant"}, {"id": "s", "type": "sum", "params": {"signs": "+-"}},
+                             {"id": "k", "type": "gain", "params": {"k": 2}}])",
+                         R"([{"from": "c.y", "to": "s.u1"}, {"from": "s.y", "to": "k.u"}, {"from": "k.y", "to": "s.u2"}])")),
+            "error[algebraic_loop] /connections/1: algebraic loop: s.y -> k.u -> k.y -> s.u2 -> s.y; every block on "
+            "it passes its input straight to its output. Break it with a unit_delay, a zero_order_hold or an "
+            "integrator, or, in your own block, declare that the input does not feed the output directly "
+            "(set_direct_feedthrough) (line 4)");
+}
+
+TEST(Diagnostics, AlgebraicLoopThroughSeveralBlocks) {
+  auto d = rejection(diagram(R"([{"id": "a", "type": "gain"}, {"id": "b", "type": "saturation"}, {"id": "c", "type": "gain"}])",
+                             R"([{"from": "a.y", "to": "b.u"}, {"from": "b.y", "to": "c.u"}, {"from": "c.y", "to": "a.u"}])"));
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].id, "algebraic_loop");
+  EXPECT_NE(d[0].message.find("a.y -> b.u -> b.y -> c.u -> c.y -> a.u -> a.y"), std::string::npos) << d[0].message;
+}
+
+TEST(Diagnostics, SelfConnectionIsALoop) {
+  auto d = rejection(diagram(R"([{"id": "k", "type": "gain"}])", R"([{"from": "k.y", "to": "k.u"}])"));
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_NE(d[0].message.find("algebraic loop: k.y -> k.u -> k.y"), std::string::npos) << d[0].message;
+}
+
+TEST(Diagnostics, LoopBrokenByAUnitDelayIsFine) {
+  EXPECT_NO_THROW(build_json(diagram(R"([{"id": "k", "type": "gain"}, {"id": "z", "type": "unit_delay", "params": {"period": 0.1}}])",
+                                     R"([{"from": "k.y", "to": "z.u"}, {"from": "z.y", "to": "k.u"}])")));
+}
+
+TEST(Diagnostics, UnconnectedInput) {
+  EXPECT_EQ(only(diagram(R"([{"id": "k", "type": "gain"}])", "[]")),
+            "error[connect.unconnected] /blocks/0: input k.u of block 'k' (gain) is not connected; every input needs "
+            "a source (use a constant block for a fixed value) (line 2)");
+}
+
+TEST(Diagnostics, TwoSourcesForOneInput) {
+  EXPECT_EQ(only(diagram(R"([{"id": "a", "type": "constant"}, {"id": "b", "type": "constant"}, {"id": "k", "type": "gain"}])",
+                         R"([{"from": "a.y", "to": "k.u"}, {"from": "b.y", "to": "k.u"}])")),
+            "error[connect.multiple_sources] /connections/1/to: input k.u already has a source (/connections/0); an "
+            "input takes exactly one signal: add a sum or a mux to combine them (line 3)");
+}
+
+TEST(Diagnostics, UnknownKeyIsATypoNotSilence) {
+  auto d = rejection(R"({"blockflow": 1, "simulaton": {"t_end": 1}, "simulation": {"t_end": 1},
+                         "blocks": [{"id": "c", "type": "constant", "parms": {}}], "ui": {"anything": 1}})");
+  ASSERT_EQ(d.size(), 2u);
+  EXPECT_EQ(d[0].id, "diagram.unknown_key");
+  EXPECT_EQ(d[0].pointer, "/simulaton");
+  EXPECT_NE(d[0].message.find("did you mean 'simulation'?"), std::string::npos) << d[0].message;
+  EXPECT_EQ(d[1].pointer, "/blocks/0/parms");
+}
+
+TEST(Diagnostics, FutureFormatVersion) {
+  EXPECT_EQ(only(R"({"blockflow": 2, "simulation": {"t_end": 1}, "blocks": []})"),
+            "error[diagram.version] /blockflow: this file is written for diagram format 2; this blockflow reads format 1 (line 1)");
+}
+
+TEST(Diagnostics, EveryProblemIsReportedNotOnlyTheFirst) {
+  auto d = rejection(diagram(R"([{"id": "a", "type": "sine", "params": {"freq": 1}}, {"id": "b", "type": "nope"},
+                                 {"id": "k", "type": "gain"}, {"id": "z", "type": "unit_delay", "params": {"period": -1}}])",
+                             R"([{"from": "k.y", "to": "z.u"}, {"from": "z.y", "to": "k.x"}])"));
+  std::vector<std::string> ids;
+  for (const auto& x : d) ids.push_back(x.id);
+  EXPECT_EQ(ids, (std::vector<std::string>{"param.unknown", "block.unknown_type", "param.type"})) << ::testing::PrintToString(ids);
+}
+
+TEST(Diagnostics, TEndMustBePositive) {
+  EXPECT_EQ(only(R"({"blockflow": 1, "simulation": {"t_end": 0}, "blocks": [{"id": "c", "type": "constant"}]})"),
+            "error[sim.value] /simulation/t_end: expected a number > 0 (s), got 0 (line 1)");
+}
+
+TEST(Diagnostics, EmptyDiagram) {
+  EXPECT_EQ(only(R"({"blockflow": 1, "simulation": {"t_end": 1}, "blocks": []})"),
+            "error[diagram.empty] /blocks: the diagram has no blocks (line 1)");
+}
+
+}  // namespace
+}  // namespace blockflow::testing
