@@ -9,6 +9,14 @@
 
 namespace blockflow::testing {
 
+namespace {
+LoadOptions deferred() {
+  LoadOptions o;
+  o.defer_errors = true;
+  return o;
+}
+}  // namespace
+
 const Registry& builtin_registry() {
   static const Registry* registry = [] {
     auto* r = new Registry();
@@ -19,12 +27,12 @@ const Registry& builtin_registry() {
 }
 
 std::unique_ptr<Diagram> build_json(const std::string& json_text) {
-  DiagramSpec spec = parse_diagram(json_text, "test.json");
+  DiagramSpec spec = parse_diagram(json_text, "test.json", deferred());
   return build_diagram(spec, builtin_registry());
 }
 
 RunResult run_json(const std::string& json_text) {
-  DiagramSpec spec = parse_diagram(json_text, "test.json");
+  DiagramSpec spec = parse_diagram(json_text, "test.json", deferred());
   RunResult r;
   r.diagram = build_diagram(spec, builtin_registry());
   Simulator sim(*r.diagram, spec.simulation);
@@ -37,7 +45,7 @@ RunResult run_json(const std::string& json_text) {
 
 std::vector<Diagnostic> rejection(const std::string& json_text) {
   try {
-    DiagramSpec spec = parse_diagram(json_text, "test.json");
+    DiagramSpec spec = parse_diagram(json_text, "test.json", deferred());
     auto d = build_diagram(spec, builtin_registry());
     Simulator sim(*d, spec.simulation);
   } catch (const DiagramError& e) {

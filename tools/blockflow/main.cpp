@@ -47,6 +47,7 @@ bf::LoadOptions load_options(const Common& c) {
   bf::LoadOptions o;
   for (const auto& s : c.sets) o.overrides.push_back(bf::Override::parse(s));
   o.t_end = c.t_end;
+  o.defer_errors = true;  // report every problem of the file at once
   return o;
 }
 
