@@ -1,0 +1,155 @@
+// The blockflow command line: outputs, exit codes, overrides.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "support/test_util.h"
+
+namespace blockflow::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("blockflow_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p.string();
+  }
+  static std::string slurp(const fs::path& p) {
+    std::ifstream in(p);
+    std::ostringstream os;
+    os << in.rdbuf();
+    return os.str();
+  }
+  static std::size_t lines(const fs::path& p) {
+    std::string s = slurp(p);
+    return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n'));
+  }
+  fs::path dir_;
+};
+
+const char* kHold = R"({
+  "blockflow": 1, "name": "hold_demo",
+  "parameters": { "Tm": 0.01 },
+  "simulation": { "t_end": 1.0, "solver": "rk4", "max_step": 0.001 },
+  "blocks": [
+    { "id": "src", "type": "sine", "params": { "amplitude": 20, "frequency": 1 } },
+    { "id": "hold", "type": "zero_order_hold", "params": { "period": "$Tm" } },
+    { "id": "log", "type": "scope", "params": { "period": "$Tm" } }
+  ],
+  "connections": [ { "from": "src.y", "to": "hold.u" }, { "from": "hold.y", "to": "log.u1" } ]
+})";
+
+TEST_F(Cli, RunWritesOneCsvPerScopeAndASummary) {
+  const auto d = write("hold.json", kHold);
+  std::string out;
+  ASSERT_EQ(run_cli("run " + d + " --out " + (dir_ / "out").string(), &out), 0) << out;
+  EXPECT_NE(out.find("hold_demo: 1000 steps, 1 s simulated in"), std::string::npos) << out;
+  const std::string csv = slurp(dir_ / "out" / "log.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "t,hold.y");
+  EXPECT_EQ(lines(dir_ / "out" / "log.csv"), 101u);  // header + t = 0 ... 0.99
+  // second row: t = 0.01, 20 sin(0.01) in shortest round-trip form
+  std::istringstream rows(csv);
+  std::string header, r0, r1;
+  std::getline(rows, header);
+  std::getline(rows, r0);
+  std::getline(rows, r1);
+  EXPECT_EQ(r0, "0,0");
+  EXPECT_EQ(std::stod(r1.substr(r1.find(',') + 1)), 20 * std::sin(0.01));
+  auto summary = nlohmann::json::parse(slurp(dir_ / "out" / "summary.json"));
+  EXPECT_EQ(summary["diagram"], "hold_demo");
+  EXPECT_EQ(summary["t_end"], 1.0);
+  EXPECT_EQ(summary["steps"], 1000);
+  EXPECT_TRUE(summary["completed"].get<bool>());
+  EXPECT_TRUE(summary["metrics"].is_object());
+  EXPECT_TRUE(summary["wall_s"].is_number());
+  for (const auto& e : fs::directory_iterator(dir_ / "out")) EXPECT_NE(e.path().extension(), ".tmp") << e.path();
+}
+
+TEST_F(Cli, DefaultOutputFolderIsOutSlashDiagramName) {
+  const auto d = write("hold.json", kHold);
+  std::string out;
+  ASSERT_EQ(run_cli("run " + d + " -q", &out), 0) << out;  // relative to the test's working folder
+  EXPECT_TRUE(fs::exists(fs::path("out") / "hold_demo" / "log.csv"));
+  fs::remove_all(fs::path("out") / "hold_demo");
+}
+
+TEST_F(Cli, SetOverridesBlockAndDiagramParametersAndTEnd) {
+  const auto d = write("hold.json", kHold);
+  ASSERT_EQ(run_cli("run " + d + " -q --out " + (dir_ / "a").string() + " --set log.period=0.02"), 0);
+  EXPECT_EQ(lines(dir_ / "a" / "log.csv"), 51u);
+  ASSERT_EQ(run_cli("run " + d + " -q --out " + (dir_ / "b").string() + " --set Tm=0.1"), 0);
+  EXPECT_EQ(lines(dir_ / "b" / "log.csv"), 11u);
+  ASSERT_EQ(run_cli("run " + d + " -q --out " + (dir_ / "c").string() + " --t-end 0.5"), 0);
+  EXPECT_EQ(lines(dir_ / "c" / "log.csv"), 51u);
+  std::string out;
+  EXPECT_EQ(run_cli("run " + d + " --set Tn=0.1", &out), 2);
+  EXPECT_NE(out.find("error[cli.set] /parameters: --set Tn: the diagram has no parameter 'Tn'; did you mean 'Tm'?"), std::string::npos) << out;
+  EXPECT_EQ(run_cli("run " + d + " --set nosuch.k=1", &out), 2);
+  EXPECT_NE(out.find("the diagram has no block 'nosuch'"), std::string::npos) << out;
+}
+
+TEST_F(Cli, InvalidDiagramExitsWith2AndWritesNothing) {
+  const auto d = write("bad.json", R"({"blockflow": 1, "simulation": {"t_end": 1}, "blocks": [{"id": "k", "type": "gain"}]})");
+  std::string out;
+  EXPECT_EQ(run_cli("run " + d + " --out " + (dir_ / "out").string(), &out), 2);
+  EXPECT_NE(out.find("error[connect.unconnected] /blocks/0:"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+  EXPECT_EQ(run_cli("validate " + d, &out), 2);
+  EXPECT_EQ(run_cli("run " + (dir_ / "missing.json").string(), &out), 2);
+  EXPECT_NE(out.find("error[file.not_found]"), std::string::npos) << out;
+  EXPECT_EQ(run_cli("run", &out), 2);  // usage
+  EXPECT_EQ(run_cli("frobnicate", &out), 2);
+}
+
+TEST_F(Cli, NonFiniteSignalStopsTheRunWithExit3AndNamesBlockPortAndTime) {
+  // 1 / (t - 0.5) sampled at 0.1 s is infinite at t = 0.5.
+  const auto d = write("nan.json", R"({"blockflow": 1, "name": "nan",
+    "simulation": {"t_end": 1.0},
+    "blocks": [{"id": "t", "type": "clock"}, {"id": "half", "type": "constant", "params": {"value": 0.5}},
+               {"id": "shift", "type": "sum", "params": {"signs": "+-"}},
+               {"id": "hold", "type": "zero_order_hold", "params": {"period": 0.1}},
+               {"id": "inv", "type": "product", "params": {"ops": "/"}},
+               {"id": "log", "type": "scope", "params": {"period": 0.1}}],
+    "connections": [{"from": "t.y", "to": "shift.u1"}, {"from": "half.y", "to": "shift.u2"},
+                    {"from": "shift.y", "to": "hold.u"}, {"from": "hold.y", "to": "inv.u1"}, {"from": "inv.y", "to": "log.u1"}]})");
+  std::string out;
+  EXPECT_EQ(run_cli("run " + d + " --out " + (dir_ / "out").string(), &out), 3) << out;
+  EXPECT_NE(out.find("error[run.nonfinite] block 'inv' (product) output y is infinite at t = 0.5 s"), std::string::npos) << out;
+  // The rows of the finished steps are kept, and the summary says the run did not complete.
+  EXPECT_EQ(lines(dir_ / "out" / "log.csv"), 6u);  // header + t = 0 ... 0.4
+  auto summary = nlohmann::json::parse(slurp(dir_ / "out" / "summary.json"));
+  EXPECT_FALSE(summary["completed"].get<bool>());
+}
+
+TEST_F(Cli, ValidateBlocksAndGraph) {
+  const auto d = write("hold.json", kHold);
+  std::string out;
+  EXPECT_EQ(run_cli("validate " + d, &out), 0);
+  EXPECT_NE(out.find("hold_demo: valid: 3 blocks, 2 connections"), std::string::npos) << out;
+  EXPECT_EQ(run_cli("blocks", &out), 0);
+  for (const char* type : {"constant", "step", "sine", "clock", "gain", "sum", "product", "saturation", "unit_delay",
+                           "zero_order_hold", "integrator", "state_space", "mux", "demux", "scope"})
+    EXPECT_NE(("\n" + out).find(std::string("\n") + type + " "), std::string::npos) << type;
+  EXPECT_EQ(run_cli("blocks zero_order_hold", &out), 0);
+  EXPECT_NE(out.find("period"), std::string::npos);
+  EXPECT_NE(out.find("unit s"), std::string::npos) << out;
+  EXPECT_EQ(run_cli("blocks nosuch", &out), 2);
+  EXPECT_EQ(run_cli("graph " + d, &out), 0);
+  EXPECT_NE(out.find("digraph \"hold_demo\""), std::string::npos);
+  EXPECT_NE(out.find("\"src\" -> \"hold\" [label=\"y -> u (1)\"]"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace blockflow::testing
