@@ -12,3 +12,7 @@ target_compile_definitions(blockflow_tests PRIVATE
   BLOCKFLOW_CLI="$<TARGET_FILE:blockflow>")
 add_dependencies(blockflow_tests blockflow)
 gtest_discover_tests(blockflow_tests DISCOVERY_TIMEOUT 60)
+
+# docs/blocks.md is generated from the registry; it must match what the code declares.
+add_test(NAME docs.blocks_reference_is_current
+         COMMAND sh -c "$<TARGET_FILE:blockflow> blocks --markdown | diff -u ${PROJECT_SOURCE_DIR}/docs/blocks.md - && echo 'docs/blocks.md is current'")

@@ -473,8 +473,8 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
         }
         diags.add("algebraic_loop", first_ptr,
                   "algebraic loop: " + text +
-                      "; every block on it passes its input straight to its output. Break it with a unit_delay, a "
-                      "zero_order_hold or an integrator, or, in your own block, declare that the input does not feed the "
+                      "; every block on it passes its input straight to its output. Break it with a unit_delay or an "
+                      "integrator, or, in your own block, declare that the input does not feed the "
                       "output directly (set_direct_feedthrough)");
       }
       diags.throw_if_any();

@@ -119,7 +119,7 @@ class Loader {
     diags_.throw_if_any();
 
     static const std::vector<std::string> top_keys = {"$schema",    "blockflow",   "name",    "description", "parameters",
-                                                      "simulation", "blocks",      "connections", "plugins", "ui"};
+                                                      "simulation", "blocks",      "connections", "ui"};
     check_keys(doc, "", top_keys, "the diagram");
 
     // --- version ---
@@ -256,17 +256,6 @@ class Loader {
           if (ok) spec.connections.push_back(std::move(cspec));
         }
       }
-    }
-
-    // --- plugins ---
-    if (doc.contains("plugins")) {
-      const json& p = doc["plugins"];
-      if (!p.is_array()) add("diagram.type", "/plugins", "expected an array of library paths, got " + type_name(p));
-      else
-        for (std::size_t i = 0; i < p.size(); ++i) {
-          if (!p[i].is_string()) add("diagram.type", "/plugins/" + std::to_string(i), "expected a string, got " + type_name(p[i]));
-          else spec.plugins.push_back(p[i].get<std::string>());
-        }
     }
 
     if (!options.defer_errors) diags_.throw_if_any();

@@ -52,7 +52,6 @@ struct DiagramSpec {
   SimulationSettings simulation;
   std::vector<BlockSpec> blocks;
   std::vector<ConnectionSpec> connections;
-  std::vector<std::string> plugins;  // as written in the file
   std::filesystem::path source;      // the file, when read from one
   nlohmann::json document;           // the whole (overridden) document, for tools
   std::function<int(const std::string&)> line_of;  // JSON pointer -> line in the file (0: unknown)
