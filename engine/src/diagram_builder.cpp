@@ -153,7 +153,8 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
   // Repeated passes: a block resolves once all its inputs are known; when a cycle of inherited
   // widths stops progress, blocks with some known inputs resolve early from those.
   {
-    std::vector<char> final_done(nb, 0), failed(nb, 0);
+    std::vector<char> final_done(nb, 0), failed(nb, 0), early(nb, 0);
+    std::vector<std::vector<char>> early_outputs(nb);  // outputs given a width by an early call
     std::set<std::pair<int, int>> assumed_scalar;  // (block, input) taken as width 1
     auto input_widths = [&](int b) {
       std::vector<int> w(blocks[b]->num_inputs());
@@ -168,6 +169,15 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
       for (const auto& p : blocks[b]->outputs())
         if (p.width == kInheritWidth) return false;
       return true;
+    };
+    auto call_early = [&](int b, const std::vector<int>& w, auto&& call_fn) {
+      std::vector<char> before;
+      for (const auto& p : blocks[b]->outputs()) before.push_back(p.width == kInheritWidth);
+      call_fn(b, w);
+      early[b] = 1;
+      early_outputs[b].resize(before.size(), 0);
+      for (std::size_t o = 0; o < before.size(); ++o)
+        if (before[o] && blocks[b]->output_port(static_cast<int>(o)).width != kInheritWidth) early_outputs[b][o] = 1;
     };
     auto call = [&](int b, const std::vector<int>& w) {
       try {
@@ -187,7 +197,22 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
         if (final_done[b] || failed[b]) continue;
         auto w = input_widths(b);
         if (std::all_of(w.begin(), w.end(), [](int x) { return x != kInheritWidth; })) {
+          // Widths guessed early (to break a cycle) are recomputed from the full inputs; a
+          // different answer means blocks downstream already used a wrong width.
+          std::vector<int> guessed;
+          for (int o = 0; o < blocks[b]->num_outputs(); ++o) {
+            guessed.push_back(early[b] ? blocks[b]->output_port(o).width : kInheritWidth);
+            if (early[b] && early_outputs[b][o]) blocks[b]->set_output_width(o, kInheritWidth);
+          }
           call(b, w);
+          for (int o = 0; o < blocks[b]->num_outputs(); ++o)
+            if (early[b] && early_outputs[b][o] && blocks[b]->output_port(o).width != guessed[o]) {
+              diags.add("width.unresolved", block_ptr(b),
+                        "the width of " + blocks[b]->id() + "." + blocks[b]->output_port(o).name + " in a loop of blocks that inherit widths was inferred as " +
+                            width_text(guessed[o]) + " from part of its inputs, then as " + width_text(blocks[b]->output_port(o).width) +
+                            " from all of them; give one block in the loop an explicit width");
+              failed[b] = 1;
+            }
           final_done[b] = 1;
           progress = true;
         }
@@ -197,7 +222,7 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
         if (final_done[b] || failed[b] || outputs_known(b)) continue;
         auto w = input_widths(b);
         if (std::any_of(w.begin(), w.end(), [](int x) { return x != kInheritWidth; })) {
-          call(b, w);
+          call_early(b, w, call);
           if (outputs_known(b)) progress = true;
         }
       }
@@ -213,7 +238,7 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
             w[i] = 1;
             assumed_scalar.insert({b, i});
           }
-        call(b, w);
+        call_early(b, w, call);
         if (outputs_known(b)) progress = true;
       }
     }

@@ -177,3 +177,16 @@ TEST(Diagnostics, EmptyDiagram) {
 
 }  // namespace
 }  // namespace blockflow::testing
+
+namespace blockflow::testing {
+namespace {
+// An enormous count is refused before anything that size is allocated.
+TEST(Diagnostics, EnormousPortCountIsRefused) {
+  auto d = rejection(R"({"blockflow": 1, "simulation": {"t_end": 1},
+    "blocks": [{"id": "log", "type": "scope", "params": {"inputs": 2000000000}}]})");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].id, "block.too_many_ports");
+  EXPECT_EQ(d[0].pointer, "/blocks/0");
+}
+}  // namespace
+}  // namespace blockflow::testing

@@ -99,8 +99,10 @@ class Block {
   // Called by the builder once the widths of the inputs are known (entries still kInheritWidth
   // when called early to break a width cycle: then resolve what you can, or nothing). Must give
   // every output still kInheritWidth a width (set_output_width) and may size the state.
-  // Default: every kInheritWidth output takes the common width of the known inputs (all equal,
-  // or width 1, which is expanded); throws BlockError when they differ.
+  // Default: every kInheritWidth output takes the common width of the known inputs, which must
+  // all be equal (BlockError otherwise). Blocks that expand width-1 inputs (sum, product)
+  // override it with common_input_width(widths, true). An output width given by an early call
+  // is recomputed when all inputs are known; a different answer is reported by the builder.
   virtual void resolve_widths(std::span<const int> input_widths);
   // A recorder (scope) hands the values of its inputs to the Simulator's observers at its hits.
   // Returns one column name per input element, or nullptr when the block records nothing.

@@ -1,0 +1,57 @@
+#include "discrete/unit_delay.h"
+
+#include <utility>
+
+#include "block_util.h"
+#include "builtin_blocks.h"
+
+namespace blockflow::blocks {
+
+UnitDelay::UnitDelay(const Params& params) : initial_(params.vector("initial")) {
+  const double period = params.number("period");
+  const double offset = params.number("offset");
+  check_offset(period, offset);
+  const int width = width_from_initial(initial_);
+  add_input("u", width);
+  add_output("y", width);
+  if (width != kInheritWidth) set_discrete_state_size(width);
+  set_no_direct_feedthrough();
+  set_sample_time(SampleTime::discrete(period, offset));
+}
+
+void UnitDelay::resolve_widths(std::span<const int> input_widths) {
+  if (output_port(0).width != kInheritWidth || input_widths[0] == kInheritWidth) return;
+  set_output_width(0, input_widths[0]);
+  set_discrete_state_size(input_widths[0]);
+}
+
+void UnitDelay::initialize(Vector /*x0*/, Vector xd0) const { fill_initial(xd0, initial_); }
+
+void UnitDelay::output(const BlockContext& ctx) const { ctx.out(0) = ctx.xd(); }
+
+void UnitDelay::update(const BlockContext& ctx, Vector xd) const { xd = ctx.in(0); }
+
+void register_unit_delay(Registry& registry) {
+  BlockTypeInfo info;
+  info.type = "unit_delay";
+  info.category = "discrete";
+  info.doc =
+      "Delays by one sample: at each hit t_k = offset + k period (s), y(t_k) = u(t_(k-1)), and "
+      "y(t_0) = initial; y is held between hits. The output depends on the state only, so the "
+      "block breaks algebraic loops. Width from `initial` when it has several elements, else from u.";
+  info.inputs = {{"u", "n", "signal to delay"}};
+  info.outputs = {{"y", "n", "u one sample ago"}};
+  info.params = {param("period", ParamType::Number).positive().unit("s").doc("sample period"),
+                 param("offset", ParamType::Number)
+                     .def(0)
+                     .nonnegative()
+                     .unit("s")
+                     .doc("time of the first hit, < period"),
+                 param("initial", ParamType::Vector)
+                     .def(0)
+                     .doc("output until the first sample has passed; one number applies to every element")};
+  info.factory = make_factory<UnitDelay>();
+  registry.add(std::move(info));
+}
+
+}  // namespace blockflow::blocks

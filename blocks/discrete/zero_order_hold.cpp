@@ -1,0 +1,40 @@
+#include "discrete/zero_order_hold.h"
+
+#include <utility>
+
+#include "block_util.h"
+#include "builtin_blocks.h"
+
+namespace blockflow::blocks {
+
+ZeroOrderHold::ZeroOrderHold(const Params& params) {
+  const double period = params.number("period");
+  const double offset = params.number("offset");
+  check_offset(period, offset);
+  add_input("u");
+  add_output("y");
+  set_sample_time(SampleTime::discrete(period, offset));
+}
+
+void ZeroOrderHold::output(const BlockContext& ctx) const { ctx.out(0) = ctx.in(0); }
+
+void register_zero_order_hold(Registry& registry) {
+  BlockTypeInfo info;
+  info.type = "zero_order_hold";
+  info.category = "discrete";
+  info.doc =
+      "Samples and holds: y(t) = u(t_k) for t in [t_k, t_k+1), at hits t_k = offset + k period "
+      "(s). y is as wide as u and in its units. u feeds y directly at each hit.";
+  info.inputs = {{"u", "n", "signal to sample"}};
+  info.outputs = {{"y", "n", "u at the last hit"}};
+  info.params = {param("period", ParamType::Number).positive().unit("s").doc("sample period"),
+                 param("offset", ParamType::Number)
+                     .def(0)
+                     .nonnegative()
+                     .unit("s")
+                     .doc("time of the first hit, < period")};
+  info.factory = make_factory<ZeroOrderHold>();
+  registry.add(std::move(info));
+}
+
+}  // namespace blockflow::blocks

@@ -1,0 +1,81 @@
+#include "math/product.h"
+
+#include <algorithm>
+#include <utility>
+
+#include "builtin_blocks.h"
+
+namespace blockflow::blocks {
+
+Product::Product(const BlockConfig& config) {
+  if (config.params.has("ops")) {
+    ops_ = config.params.string("ops");
+    if (ops_.empty()) throw ParamError("ops", "expected one '*' or '/' per input, got an empty string");
+    for (std::size_t i = 0; i < ops_.size(); ++i) {
+      if (ops_[i] != '*' && ops_[i] != '/') {
+        throw ParamError("ops", "expected only '*' and '/', got '" + std::string(1, ops_[i]) +
+                                    "' at position " + std::to_string(i + 1) + " of \"" + ops_ + "\"");
+      }
+    }
+  } else {
+    ops_.assign(static_cast<std::size_t>(std::max(1, config.highest_numbered_input())), '*');
+  }
+  for (std::size_t i = 0; i < ops_.size(); ++i) add_input("u" + std::to_string(i + 1));
+  add_output("y");
+}
+
+void Product::resolve_widths(std::span<const int> input_widths) {
+  const int w = common_input_width(input_widths, /*allow_scalar_expansion=*/true);
+  if (w == kInheritWidth) return;
+  const int y = output_port(0).width;
+  if (y == kInheritWidth) {
+    set_output_width(0, w);
+  } else if (y != w) {
+    // y was fixed early (to break a width cycle) from the inputs known then; a wider input
+    // has arrived since, so the early guess cannot hold.
+    throw BlockError("output y was given width " + std::to_string(y) +
+                         " from the inputs known first, but the inputs now have width " + std::to_string(w) +
+                         "; give the loop an explicit width",
+                     "connect.width");
+  }
+}
+
+void Product::output(const BlockContext& ctx) const {
+  Vector y = ctx.out(0);
+  y.setOnes();
+  for (int i = 0; i < num_inputs(); ++i) {
+    const bool expand = ctx.in_width(i) != y.size();  // width 1, expanded
+    if (ops_[i] == '*') {
+      if (expand) {
+        y *= ctx.in_scalar(i);
+      } else {
+        y.array() *= ctx.in(i).array();
+      }
+    } else {
+      if (expand) {
+        y /= ctx.in_scalar(i);
+      } else {
+        y.array() /= ctx.in(i).array();
+      }
+    }
+  }
+}
+
+void register_product(Registry& registry) {
+  BlockTypeInfo info;
+  info.type = "product";
+  info.category = "math";
+  info.doc =
+      "Multiplies and divides elementwise: y = 1 op1 u1 op2 u2 ... with op_i the i-th character "
+      "of `ops`, '*' or '/' (so ops \"/\" gives 1/u1). Inputs all of one width n, or of width 1, "
+      "which applies to every element. Units: the product of the inputs' units.";
+  info.inputs = {{"u1 ... un", "n or 1", "one input per operator"}};
+  info.outputs = {{"y", "n", "the product"}};
+  info.params = {param("ops", ParamType::String)
+                     .optional()
+                     .doc("one '*' or '/' per input, e.g. \"*/\"; absent: all '*', one per connected input")};
+  info.factory = make_factory<Product>();
+  registry.add(std::move(info));
+}
+
+}  // namespace blockflow::blocks

@@ -1,0 +1,38 @@
+#include "math/saturation.h"
+
+#include <utility>
+
+#include "block_util.h"
+#include "builtin_blocks.h"
+
+namespace blockflow::blocks {
+
+Saturation::Saturation(const Params& params)
+    : lower_(params.number("lower")), upper_(params.number("upper")) {
+  if (lower_ > upper_) {
+    throw ParamError("upper", "expected upper >= lower (" + num(lower_) + "), got " + num(upper_));
+  }
+  add_input("u");
+  add_output("y");
+}
+
+void Saturation::output(const BlockContext& ctx) const {
+  ctx.out(0) = ctx.in(0).cwiseMax(lower_).cwiseMin(upper_);
+}
+
+void register_saturation(Registry& registry) {
+  BlockTypeInfo info;
+  info.type = "saturation";
+  info.category = "math";
+  info.doc =
+      "Limits each element to [lower, upper]: y = min(max(u, lower), upper). The limits are in the "
+      "units of u; lower must not exceed upper.";
+  info.inputs = {{"u", "n", "signal to limit"}};
+  info.outputs = {{"y", "n", "u clipped to [lower, upper]"}};
+  info.params = {param("lower", ParamType::Number).def(-1).doc("lower limit"),
+                 param("upper", ParamType::Number).def(1).doc("upper limit, >= lower")};
+  info.factory = make_factory<Saturation>();
+  registry.add(std::move(info));
+}
+
+}  // namespace blockflow::blocks

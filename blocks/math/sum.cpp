@@ -1,0 +1,77 @@
+#include "math/sum.h"
+
+#include <algorithm>
+#include <string>
+#include <utility>
+
+#include "builtin_blocks.h"
+
+namespace blockflow::blocks {
+
+Sum::Sum(const BlockConfig& config) {
+  std::string signs;
+  if (config.params.has("signs")) {
+    signs = config.params.string("signs");
+    if (signs.empty()) throw ParamError("signs", "expected one '+' or '-' per input, got an empty string");
+    for (std::size_t i = 0; i < signs.size(); ++i) {
+      if (signs[i] != '+' && signs[i] != '-') {
+        throw ParamError("signs", "expected only '+' and '-', got '" + std::string(1, signs[i]) +
+                                      "' at position " + std::to_string(i + 1) + " of \"" + signs + "\"");
+      }
+    }
+  } else {
+    signs.assign(static_cast<std::size_t>(std::max(1, config.highest_numbered_input())), '+');
+  }
+  for (std::size_t i = 0; i < signs.size(); ++i) {
+    add_input("u" + std::to_string(i + 1));
+    signs_.push_back(signs[i] == '+' ? 1.0 : -1.0);
+  }
+  add_output("y");
+}
+
+void Sum::resolve_widths(std::span<const int> input_widths) {
+  const int w = common_input_width(input_widths, /*allow_scalar_expansion=*/true);
+  if (w == kInheritWidth) return;
+  const int y = output_port(0).width;
+  if (y == kInheritWidth) {
+    set_output_width(0, w);
+  } else if (y != w) {
+    // y was fixed early (to break a width cycle) from the inputs known then; a wider input
+    // has arrived since, so the early guess cannot hold.
+    throw BlockError("output y was given width " + std::to_string(y) +
+                         " from the inputs known first, but the inputs now have width " + std::to_string(w) +
+                         "; give the loop an explicit width",
+                     "connect.width");
+  }
+}
+
+void Sum::output(const BlockContext& ctx) const {
+  Vector y = ctx.out(0);
+  y.setZero();
+  for (int i = 0; i < num_inputs(); ++i) {
+    if (ctx.in_width(i) == y.size()) {
+      y += signs_[i] * ctx.in(i);
+    } else {  // width 1, expanded
+      y.array() += signs_[i] * ctx.in_scalar(i);
+    }
+  }
+}
+
+void register_sum(Registry& registry) {
+  BlockTypeInfo info;
+  info.type = "sum";
+  info.category = "math";
+  info.doc =
+      "Adds and subtracts its inputs: y = s1 u1 + s2 u2 + ... with s_i the i-th character of "
+      "`signs`. Inputs all of one width n, or of width 1, which is added to every element. All "
+      "inputs share the units of y.";
+  info.inputs = {{"u1 ... un", "n or 1", "one input per sign"}};
+  info.outputs = {{"y", "n", "the signed sum"}};
+  info.params = {param("signs", ParamType::String)
+                     .optional()
+                     .doc("one '+' or '-' per input, e.g. \"+-\"; absent: all '+', one per connected input")};
+  info.factory = make_factory<Sum>();
+  registry.add(std::move(info));
+}
+
+}  // namespace blockflow::blocks
