@@ -89,6 +89,7 @@ void register_demux(Registry& registry) {
   info.params = {param("outputs", ParamType::Integer)
                      .optional()
                      .min(1)
+                     .max(kMaxPortsPerBlock)
                      .doc("number of outputs; absent: the length of widths, or 2"),
                  param("widths", ParamType::Vector)
                      .optional()

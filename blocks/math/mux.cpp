@@ -46,6 +46,7 @@ void register_mux(Registry& registry) {
   info.params = {param("inputs", ParamType::Integer)
                      .optional()
                      .min(1)
+                     .max(kMaxPortsPerBlock)
                      .doc("number of inputs; absent: the highest connected uN")};
   info.factory = make_factory<Mux>();
   registry.add(std::move(info));

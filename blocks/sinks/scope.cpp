@@ -78,6 +78,7 @@ void register_scope(Registry& registry) {
                  param("inputs", ParamType::Integer)
                      .optional()
                      .min(1)
+                     .max(kMaxPortsPerBlock)
                      .doc("number of inputs; absent: the highest connected uN"),
                  param("labels", ParamType::Strings)
                      .optional()

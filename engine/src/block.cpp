@@ -18,20 +18,16 @@ void Block::update(const BlockContext&, Vector) const {}
 
 double Block::next_time_event(double) const { return std::numeric_limits<double>::infinity(); }
 
-namespace {
-constexpr int kMaxPorts = 10'000;  // per direction; a diagram asking for more is refused, not allocated
-}
-
 int Block::add_input(std::string name, int width) {
-  if (num_inputs() >= kMaxPorts)
-    throw BlockError("a block may have at most " + std::to_string(kMaxPorts) + " inputs", "block.too_many_ports");
+  if (num_inputs() >= kMaxPortsPerBlock)
+    throw BlockError("a block may have at most " + std::to_string(kMaxPortsPerBlock) + " inputs", "block.too_many_ports");
   inputs_.push_back({std::move(name), width});
   return num_inputs() - 1;
 }
 
 int Block::add_output(std::string name, int width) {
-  if (num_outputs() >= kMaxPorts)
-    throw BlockError("a block may have at most " + std::to_string(kMaxPorts) + " outputs", "block.too_many_ports");
+  if (num_outputs() >= kMaxPortsPerBlock)
+    throw BlockError("a block may have at most " + std::to_string(kMaxPortsPerBlock) + " outputs", "block.too_many_ports");
   outputs_.push_back({std::move(name), width});
   return num_outputs() - 1;
 }

@@ -181,12 +181,19 @@ TEST(Diagnostics, EmptyDiagram) {
 namespace blockflow::testing {
 namespace {
 // An enormous count is refused before anything that size is allocated.
+TEST(Diagnostics, TooManyPortsFromASignsString) {
+  auto d = rejection(R"({"blockflow": 1, "simulation": {"t_end": 1},
+    "blocks": [{"id": "s", "type": "sum", "params": {"signs": ")" + std::string(10001, '+') + R"("}}]})");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].id, "block.too_many_ports");
+  EXPECT_EQ(d[0].pointer, "/blocks/0");
+}
+
 TEST(Diagnostics, EnormousPortCountIsRefused) {
   auto d = rejection(R"({"blockflow": 1, "simulation": {"t_end": 1},
     "blocks": [{"id": "log", "type": "scope", "params": {"inputs": 2000000000}}]})");
   ASSERT_EQ(d.size(), 1u);
-  EXPECT_EQ(d[0].id, "block.too_many_ports");
-  EXPECT_EQ(d[0].pointer, "/blocks/0");
+  EXPECT_EQ(d[0].format(), "error[param.type] /blocks/0/params/inputs: block 'log' (scope) parameter 'inputs': expected integer in [1, 10000], got number 2000000000 (line 2)");
 }
 }  // namespace
 }  // namespace blockflow::testing
