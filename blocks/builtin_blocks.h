@@ -26,5 +26,10 @@ void register_integrator(Registry& registry);
 void register_state_space(Registry& registry);
 // sinks
 void register_scope(Registry& registry);
+void register_mse(Registry& registry);
+// the paper's plant and its baseline controller
+void register_dc_motor(Registry& registry);
+void register_backlash(Registry& registry);
+void register_pid(Registry& registry);
 
 }  // namespace blockflow::blocks

@@ -24,6 +24,11 @@ void register_builtin_blocks(Registry& registry) {
   blocks::register_state_space(registry);
 
   blocks::register_scope(registry);
+  blocks::register_mse(registry);
+
+  blocks::register_dc_motor(registry);
+  blocks::register_backlash(registry);
+  blocks::register_pid(registry);
 }
 
 }  // namespace blockflow

@@ -16,6 +16,8 @@ void Block::derivatives(const BlockContext&, Vector xdot) const { xdot.setZero()
 
 void Block::update(const BlockContext&, Vector) const {}
 
+void Block::report_metrics(const BlockContext&, std::vector<Metric>&) const {}
+
 double Block::next_time_event(double) const { return std::numeric_limits<double>::infinity(); }
 
 int Block::add_input(std::string name, int width) {

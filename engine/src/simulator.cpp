@@ -166,6 +166,20 @@ void Simulator::major_step() {
   ++major_steps_;
 }
 
+std::vector<std::pair<std::string, double>> Simulator::metrics() const {
+  std::vector<std::pair<std::string, double>> out;
+  std::vector<Block::Metric> m;
+  for (int b = 0; b < diagram_.num_blocks(); ++b) {
+    m.clear();
+    const BlockLayout& L = diagram_.layout(b);
+    // report_metrics only reads; BlockContext carries a writable signal pointer for output().
+    diagram_.block(b).report_metrics(
+        BlockContext(context_.t, const_cast<double*>(context_.signals.data()), L, context_.x.data(), context_.xd.data()), m);
+    for (const auto& x : m) out.emplace_back(x.name.empty() ? diagram_.block(b).id() : diagram_.block(b).id() + "." + x.name, x.value);
+  }
+  return out;
+}
+
 void Simulator::advance_to(double t_stop) {
   initialize();
   t_stop = std::min(t_stop, settings_.t_end);

@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <fstream>
@@ -164,6 +165,8 @@ int cmd_run(const Common& c, const std::string& out_opt, bool quiet) {
       {"wall_s", wall_s},
       {"metrics", nlohmann::json::object()},
   };
+  for (const auto& [name, value] : sim->metrics())
+    summary["metrics"][name] = std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
   nlohmann::json scopes = nlohmann::json::object();
   for (const auto& r : diagram->recorders()) scopes[r.id] = r.id + ".csv";
   summary["scopes"] = scopes;

@@ -96,6 +96,15 @@ class Block {
   // or +infinity. The simulator lands a major step exactly there.
   virtual double next_time_event(double t) const;
 
+  // A block that measures something (a tracking error, a cost) reports it from its state
+  // when asked (at the end of a run): each Metric appears in summary.json as
+  // metrics.<block id>, or metrics.<block id>.<name> when the name is not empty.
+  struct Metric {
+    std::string name;
+    double value;
+  };
+  virtual void report_metrics(const BlockContext& ctx, std::vector<Metric>& out) const;
+
   // --- build time ---
   // Called by the builder once the widths of the inputs are known (entries still kInheritWidth
   // when called early to break a width cycle: then resolve what you can, or nothing). Must give

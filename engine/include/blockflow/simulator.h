@@ -26,6 +26,8 @@
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "blockflow/context.h"
@@ -55,6 +57,9 @@ class Simulator {
   // Asks the loop to stop after the current major step (safe from a signal handler).
   void request_stop() { stop_requested_.store(true, std::memory_order_relaxed); }
   bool stopped() const { return stopped_; }
+  // Every block's report_metrics() on the current Context, keyed "<block id>" or
+  // "<block id>.<name>", in block order.
+  std::vector<std::pair<std::string, double>> metrics() const;
   // Called with the current time every 4096 major steps (for a progress display).
   void set_progress_callback(std::function<void(double)> cb) { progress_ = std::move(cb); }
   // How many times discrete rate r has hit so far.

@@ -1,0 +1,67 @@
+#include "nonlinear/backlash.h"
+
+#include <utility>
+
+#include "block_util.h"
+#include "builtin_blocks.h"
+
+namespace blockflow::blocks {
+
+Backlash::Backlash(const Params& p)
+    : m_(p.number("m")), CR_(p.number("CR")), CL_(p.number("CL")), initial_(p.number("initial")) {
+  if (!(CL_ < CR_)) throw ParamError("CL", "expected CL < CR (" + num(CR_) + "), got " + num(CL_));
+  add_input("u", 1);
+  add_output("y", 1);
+  add_output("mode", 1);
+  set_discrete_state_size(2);
+  set_sample_time(SampleTime::continuous());
+}
+
+void Backlash::initialize(Vector, Vector xd0) const {
+  xd0[0] = initial_;
+  xd0[1] = 0.0;
+}
+
+Backlash::Play Backlash::play(double u, double y_prev) const {
+  const double up = m_ * (u - CR_);
+  const double dn = m_ * (u - CL_);
+  if (up > y_prev) return {up, 1.0};   // eq. (17)
+  if (dn < y_prev) return {dn, -1.0};  // eq. (18)
+  return {y_prev, 0.0};
+}
+
+void Backlash::output(const BlockContext& ctx) const {
+  const Play p = play(ctx.in_scalar(0), ctx.xd()[0]);
+  ctx.out_scalar(0) = p.y;
+  ctx.out_scalar(1) = p.mode;
+}
+
+void Backlash::update(const BlockContext& ctx, Vector xd) const {
+  const Play p = play(ctx.in_scalar(0), xd[0]);
+  xd[0] = p.y;
+  xd[1] = p.mode;
+}
+
+void register_backlash(Registry& registry) {
+  BlockTypeInfo info;
+  info.type = "backlash";
+  info.category = "nonlinear";
+  info.doc =
+      "Gear backlash, the play operator: with up = m (u - CR) and dn = m (u - CL), y = up when up > y_prev (engaged moving up, mode +1), y = dn when dn < y_prev (engaged "
+      "moving down, mode -1), otherwise y holds y_prev (dead band, mode 0). The memory y_prev is updated after "
+      "every accepted solver step, so the result does not depend on the control period. With m = 1 it equals "
+      "Simulink's and Xcos's Backlash block with dead-band width CR - CL centred at (CR + CL)/2 and initial "
+      "output `initial`. Baruch et al. (2005), eqs. 17-18, as corrected in SPEC S2.";
+  info.inputs = {{"u", "1", "driving angle (motor side)"}};
+  info.outputs = {{"y", "1", "driven angle (load side)"}, {"mode", "1", "+1 engaged up, -1 engaged down, 0 in the dead band"}};
+  info.params = {
+      param("m", ParamType::Number).def(1).positive().doc("slope of the engaged branches (gear ratio at the output)"),
+      param("CR", ParamType::Number).def(0.5).doc("right edge of the dead band, in the units of u"),
+      param("CL", ParamType::Number).def(-0.5).doc("left edge of the dead band, < CR"),
+      param("initial", ParamType::Number).def(0).doc("output at t = 0"),
+  };
+  info.factory = make_factory<Backlash>();
+  registry.add(std::move(info));
+}
+
+}  // namespace blockflow::blocks
