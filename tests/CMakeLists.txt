@@ -16,3 +16,6 @@ gtest_discover_tests(blockflow_tests DISCOVERY_TIMEOUT 60)
 # docs/blocks.md is generated from the registry; it must match what the code declares.
 add_test(NAME docs.blocks_reference_is_current
          COMMAND sh -c "$<TARGET_FILE:blockflow> blocks --markdown | diff -u ${PROJECT_SOURCE_DIR}/docs/blocks.md - && echo 'docs/blocks.md is current'")
+
+# Every diagram in diagrams/ against its golden trace (docs/regression-tests.md).
+add_test(NAME regression.diagrams COMMAND blockflow test -j2 ${PROJECT_SOURCE_DIR}/diagrams)

@@ -119,7 +119,7 @@ class Loader {
     diags_.throw_if_any();
 
     static const std::vector<std::string> top_keys = {"$schema",    "blockflow",   "name",    "description", "parameters",
-                                                      "simulation", "blocks",      "connections", "ui"};
+                                                      "simulation", "blocks",      "connections", "ui", "test", "expect"};
     check_keys(doc, "", top_keys, "the diagram");
 
     // --- version ---
@@ -257,6 +257,11 @@ class Loader {
         }
       }
     }
+
+    // "test" and "expect" belong to `blockflow test` (regression.h), which checks their contents.
+    for (const char* key : {"test", "expect"})
+      if (doc.contains(key) && !doc[key].is_object())
+        add("diagram.type", std::string("/") + key, "expected an object, got " + type_name(doc[key]));
 
     if (!options.defer_errors) diags_.throw_if_any();
     spec.deferred = diags_.list();

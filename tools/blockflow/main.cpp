@@ -23,6 +23,7 @@
 #include "blockflow/observer.h"
 #include "blockflow/registry.h"
 #include "blockflow/simulator.h"
+#include "test_command.h"
 
 namespace bf = blockflow;
 
@@ -356,6 +357,8 @@ int main(int argc, char** argv) {
   blocks->add_flag("--markdown", markdown, "print the whole block reference as Markdown (docs/blocks.md)");
   auto* graph = app.add_subcommand("graph", "print the diagram as Graphviz DOT");
   add_common(graph, graph_c);
+  bf::cli::TestOptions test_options;
+  bf::cli::add_test_command(app, test_options);
 
   bool verbose = false;
   app.add_flag("-v,--verbose", verbose, "log what the engine built (block order, rates, solver) on stderr");
@@ -380,6 +383,7 @@ int main(int argc, char** argv) {
     if (*validate) return cmd_validate(val_c);
     if (*blocks) return cmd_blocks(type, markdown);
     if (*graph) return cmd_graph(graph_c);
+    if (app.got_subcommand("test")) return bf::cli::run_test_command(test_options);
   } catch (const bf::DiagramError& e) {
     print_diagnostics(e, "");
     return kExitInvalid;

@@ -1,0 +1,297 @@
+#include "blockflow/regression.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace blockflow {
+
+namespace {
+
+using nlohmann::json;
+
+std::string short_num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+std::string list(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+void read_tolerance(const json& obj, const std::string& ptr, Tolerance& tol, Diagnostics& diags, bool allow_other_keys) {
+  for (const auto& [key, value] : obj.items()) {
+    double* target = key == "atol" ? &tol.atol : key == "rtol" ? &tol.rtol : key == "time_tol" ? &tol.time_tol : nullptr;
+    if (!target) {
+      if (!allow_other_keys) diags.add("test.config", ptr + "/" + key, "unknown key \"" + key + "\"; expected atol, rtol, time_tol");
+      continue;
+    }
+    if (!value.is_number() || !std::isfinite(value.get<double>()) || value.get<double>() < 0)
+      diags.add("test.config", ptr + "/" + key, "expected a number >= 0, got " + value.dump());
+    else
+      *target = value.get<double>();
+  }
+}
+
+}  // namespace
+
+const Tolerance& TestConfig::tolerance_for(const std::string& signal) const {
+  auto it = signals.find(signal);
+  return it == signals.end() ? tolerance : it->second;
+}
+
+TestConfig read_test_config(const DiagramSpec& spec) {
+  Diagnostics diags;
+  TestConfig c;
+  const std::filesystem::path folder = spec.source.empty() ? std::filesystem::path(".") : spec.source.parent_path();
+  const std::string stem = spec.source.empty() ? spec.name : spec.source.stem().string();
+  c.golden_dir = folder / "expected" / stem;
+  const json& doc = spec.document;
+  if (doc.contains("test")) {
+    const json& t = doc["test"];
+    if (!t.is_object()) {
+      diags.add("test.config", "/test", "expected an object {\"atol\", \"rtol\", \"time_tol\", \"every\", \"golden\", \"signals\"}");
+    } else {
+      read_tolerance(t, "/test", c.tolerance, diags, true);
+      for (const auto& [key, value] : t.items()) {
+        const std::string ptr = "/test/" + key;
+        if (key == "atol" || key == "rtol" || key == "time_tol") continue;
+        if (key == "golden") {
+          if (!value.is_string() || value.get<std::string>().empty())
+            diags.add("test.config", ptr, "expected a folder (relative to the diagram's folder), got " + value.dump());
+          else
+            c.golden_dir = folder / value.get<std::string>();
+        } else if (key == "every") {
+          if (!value.is_number_integer() || value.get<long long>() < 1)
+            diags.add("test.config", ptr, "expected an integer >= 1 (keep every N-th row), got " + value.dump());
+          else
+            c.every = value.get<long long>();
+        } else if (key == "signals") {
+          if (!value.is_object()) {
+            diags.add("test.config", ptr, "expected an object {\"<scope>.<column>\": {\"atol\": ...}}");
+            continue;
+          }
+          for (const auto& [sig, tol] : value.items()) {
+            if (!tol.is_object()) {
+              diags.add("test.config", ptr + "/" + sig, "expected an object {\"atol\", \"rtol\", \"time_tol\"}");
+              continue;
+            }
+            Tolerance x = c.tolerance;
+            read_tolerance(tol, ptr + "/" + sig, x, diags, false);
+            c.signals[sig] = x;
+          }
+        } else {
+          diags.add("test.config", ptr, "unknown key \"" + key + "\"; expected golden, atol, rtol, time_tol, every, signals");
+        }
+      }
+    }
+  }
+  if (doc.contains("expect")) {
+    const json& e = doc["expect"];
+    if (!e.is_object()) {
+      diags.add("test.config", "/expect", "expected an object {\"metrics.<block id>\": {\"min\": ..., \"max\": ...}}");
+    } else {
+      for (const auto& [key, value] : e.items()) {
+        const std::string ptr = "/expect/" + key;
+        TestConfig::Expectation x;
+        x.key = key;
+        if (key.rfind("metrics.", 0) != 0) {
+          diags.add("test.config", ptr, "expected a key \"metrics.<block id>\", got \"" + key + "\"");
+          continue;
+        }
+        if (!value.is_object()) {
+          diags.add("test.config", ptr, "expected {\"min\": number, \"max\": number}");
+          continue;
+        }
+        for (const auto& [bound, v] : value.items()) {
+          if (bound != "min" && bound != "max") {
+            diags.add("test.config", ptr + "/" + bound, "unknown key \"" + bound + "\"; expected min, max");
+            continue;
+          }
+          if (!v.is_number()) {
+            diags.add("test.config", ptr + "/" + bound, "expected a number, got " + v.dump());
+            continue;
+          }
+          (bound == "min" ? x.min : x.max) = v.get<double>();
+        }
+        if (!x.min && !x.max) diags.add("test.config", ptr, "give \"min\", \"max\" or both");
+        c.expectations.push_back(x);
+      }
+    }
+  }
+  diags.throw_if_any();
+  return c;
+}
+
+Table read_csv_table(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read " + path.string());
+  Table t;
+  std::string line;
+  long long n = 0;
+  auto split = [](const std::string& s) {
+    std::vector<std::string> out;
+    std::string cur;
+    for (char ch : s) {
+      if (ch == ',') {
+        out.push_back(cur);
+        cur.clear();
+      } else if (ch != '\r') {
+        cur += ch;
+      }
+    }
+    out.push_back(cur);
+    return out;
+  };
+  if (!std::getline(in, line)) throw std::runtime_error(path.string() + ": empty file");
+  ++n;
+  auto header = split(line);
+  if (header.empty() || header[0] != "t") throw std::runtime_error(path.string() + ":1: the header must start with \"t\"");
+  t.columns.assign(header.begin() + 1, header.end());
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.empty()) continue;
+    auto cells = split(line);
+    if (cells.size() != header.size())
+      throw std::runtime_error(path.string() + ":" + std::to_string(n) + ": expected " + std::to_string(header.size()) +
+                               " values, got " + std::to_string(cells.size()));
+    std::vector<double> row(cells.size());
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+      const std::string& c = cells[i];
+      auto r = std::from_chars(c.data(), c.data() + c.size(), row[i]);
+      if (r.ec != std::errc() || r.ptr != c.data() + c.size())
+        throw std::runtime_error(path.string() + ":" + std::to_string(n) + ": \"" + c + "\" is not a number");
+    }
+    t.t.push_back(row[0]);
+    t.rows.emplace_back(row.begin() + 1, row.end());
+  }
+  return t;
+}
+
+void write_csv_table(const std::filesystem::path& path, const Table& table) {
+  std::filesystem::create_directories(path.parent_path());
+  const auto tmp = std::filesystem::path(path.string() + ".tmp");
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << "t";
+    for (const auto& c : table.columns) out << "," << c;
+    out << "\n";
+    for (std::size_t i = 0; i < table.t.size(); ++i) {
+      out << format_double(table.t[i]);
+      for (double v : table.rows[i]) out << "," << format_double(v);
+      out << "\n";
+    }
+    out.flush();
+    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+Table table_from_trace(const MemoryRecorder::Trace& trace, long long every) {
+  Table t;
+  t.columns = trace.columns;
+  for (std::size_t i = 0; i < trace.t.size(); i += static_cast<std::size_t>(every)) {
+    t.t.push_back(trace.t[i]);
+    t.rows.push_back(trace.rows[i]);
+  }
+  return t;
+}
+
+bool ScopeReport::ok() const {
+  if (!problems.empty()) return false;
+  return std::all_of(signals.begin(), signals.end(), [](const SignalReport& s) { return s.ok(); });
+}
+
+ScopeReport compare_tables(const std::string& scope, const Table& expected, const Table& actual, const TestConfig& config) {
+  ScopeReport r;
+  r.scope = scope;
+  if (expected.columns != actual.columns)
+    r.problems.push_back("columns differ: expected [" + list(expected.columns) + "], got [" + list(actual.columns) + "]");
+  const std::size_t n = std::min(expected.t.size(), actual.t.size());
+  if (expected.t.size() != actual.t.size())
+    r.problems.push_back("expected " + std::to_string(expected.t.size()) + " rows, got " + std::to_string(actual.t.size()) +
+                         (n ? " (the first " + std::to_string(n) + " are compared)" : ""));
+  for (std::size_t i = 0; i < n; ++i) {
+    const double slack = std::max(config.tolerance.time_tol, 1e-12 * std::max(1.0, std::fabs(expected.t[i])));
+    if (std::fabs(expected.t[i] - actual.t[i]) > slack) {
+      r.problems.push_back("the time of row " + std::to_string(i + 1) + " differs: expected t = " + format_double(expected.t[i]) +
+                           ", got " + format_double(actual.t[i]) + " (a changed period, offset or t_end?)");
+      break;
+    }
+  }
+  for (std::size_t ce = 0; ce < expected.columns.size(); ++ce) {
+    const std::string& name = expected.columns[ce];
+    auto it = std::find(actual.columns.begin(), actual.columns.end(), name);
+    if (it == actual.columns.end()) continue;
+    const std::size_t ca = static_cast<std::size_t>(it - actual.columns.begin());
+    SignalReport s;
+    s.signal = scope + "." + name;
+    s.tolerance = config.tolerance_for(s.signal);
+    const Tolerance& tol = s.tolerance;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double e = expected.rows[i][ce];
+      const double a = actual.rows[i][ca];
+      auto error_of = [&](double x) {
+        if (std::isnan(e) && std::isnan(x)) return 0.0;
+        if (std::isnan(e) || std::isnan(x)) return std::numeric_limits<double>::infinity();
+        if (std::isinf(e) || std::isinf(x)) return e == x ? 0.0 : std::numeric_limits<double>::infinity();
+        return std::fabs(x - e);
+      };
+      double err = error_of(a);
+      const double bound = tol.atol + tol.rtol * (std::isfinite(e) ? std::fabs(e) : 0.0);
+      if (err > bound && tol.time_tol > 0) {
+        // An event may shift by up to time_tol: accept a nearby sample that matches.
+        for (std::size_t j = i; j-- > 0 && actual.t[i] - actual.t[j] <= tol.time_tol;) err = std::min(err, error_of(actual.rows[j][ca]));
+        for (std::size_t j = i + 1; j < n && actual.t[j] - actual.t[i] <= tol.time_tol; ++j)
+          err = std::min(err, error_of(actual.rows[j][ca]));
+      }
+      ++s.samples;
+      if (err > bound) {
+        if (s.failures == 0) {
+          s.first_t = expected.t[i];
+          s.first_expected = e;
+          s.first_actual = a;
+        }
+        ++s.failures;
+      }
+      if (err > s.worst_error) {
+        s.worst_error = err;
+        s.worst_t = expected.t[i];
+        s.worst_expected = e;
+        s.worst_actual = a;
+      }
+    }
+    r.signals.push_back(s);
+  }
+  return r;
+}
+
+std::string describe(const SignalReport& s) {
+  std::ostringstream os;
+  os << s.signal << ": " << s.failures << " of " << s.samples << " samples outside |actual - expected| <= "
+     << short_num(s.tolerance.atol) << " + " << short_num(s.tolerance.rtol) << " |expected|";
+  if (s.tolerance.time_tol > 0) os << " (time_tol " << short_num(s.tolerance.time_tol) << " s)";
+  os << "; first at t = " << format_double(s.first_t) << " (expected " << format_double(s.first_expected) << ", actual "
+     << format_double(s.first_actual) << "); largest error " << short_num(s.worst_error) << " at t = "
+     << format_double(s.worst_t) << " (expected " << format_double(s.worst_expected) << ", actual "
+     << format_double(s.worst_actual) << ")";
+  return os.str();
+}
+
+std::string describe(const ScopeReport& r) {
+  std::string s;
+  for (const auto& p : r.problems) s += "  " + r.scope + ": " + p + "\n";
+  for (const auto& sig : r.signals)
+    if (!sig.ok()) s += "  " + describe(sig) + "\n";
+  return s;
+}
+
+}  // namespace blockflow

@@ -1,0 +1,217 @@
+// Regression testing: golden traces, tolerances, failure reports, `blockflow test`.
+#include "blockflow/regression.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "support/test_util.h"
+
+namespace blockflow::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+Table table(std::vector<double> t, std::vector<double> y) {
+  Table x;
+  x.columns = {"y"};
+  x.t = std::move(t);
+  for (double v : y) x.rows.push_back({v});
+  return x;
+}
+
+TEST(Regression, ReportsFirstAndLargestErrorOfTheSignal) {
+  TestConfig c;
+  c.tolerance = {1e-6, 0, 0};
+  auto r = compare_tables("log", table({0, 1, 2, 3}, {0, 1, 2, 3}), table({0, 1, 2, 3}, {0, 1.00001, 2, 2.5}), c);
+  ASSERT_FALSE(r.ok());
+  ASSERT_EQ(r.signals.size(), 1u);
+  const auto& s = r.signals[0];
+  EXPECT_EQ(s.signal, "log.y");
+  EXPECT_EQ(s.failures, 2);
+  EXPECT_EQ(s.first_t, 1.0);
+  EXPECT_EQ(s.first_actual, 1.00001);
+  EXPECT_EQ(s.worst_t, 3.0);
+  EXPECT_DOUBLE_EQ(s.worst_error, 0.5);
+  EXPECT_EQ(describe(s),
+            "log.y: 2 of 4 samples outside |actual - expected| <= 1e-06 + 0 |expected|; first at t = 1 (expected 1, "
+            "actual 1.00001); largest error 0.5 at t = 3 (expected 3, actual 2.5)");
+}
+
+TEST(Regression, RelativeToleranceScalesWithTheExpectedValue) {
+  TestConfig c;
+  c.tolerance = {0, 1e-3, 0};
+  EXPECT_TRUE(compare_tables("s", table({0, 1}, {1000, 1}), table({0, 1}, {1000.9, 1.0009}), c).ok());
+  EXPECT_FALSE(compare_tables("s", table({0, 1}, {1000, 1}), table({0, 1}, {1001.1, 1}), c).ok());
+}
+
+TEST(Regression, TimeToleranceAcceptsAnEventShiftedByOneSample) {
+  // A step expected at t = 2 arrives at t = 3.
+  const auto expected = table({0, 1, 2, 3, 4}, {0, 0, 1, 1, 1});
+  const auto actual = table({0, 1, 2, 3, 4}, {0, 0, 0, 1, 1});
+  TestConfig c;
+  c.tolerance = {1e-9, 0, 0};
+  EXPECT_FALSE(compare_tables("s", expected, actual, c).ok());
+  c.tolerance.time_tol = 1.0;
+  EXPECT_TRUE(compare_tables("s", expected, actual, c).ok());
+  c.tolerance.time_tol = 0.5;
+  EXPECT_FALSE(compare_tables("s", expected, actual, c).ok());
+}
+
+TEST(Regression, PerSignalToleranceOverridesTheDiagramsOwn) {
+  TestConfig c;
+  c.tolerance = {1e-9, 0, 0};
+  c.signals["s.y"] = {0.1, 0, 0};
+  EXPECT_TRUE(compare_tables("s", table({0}, {1}), table({0}, {1.05}), c).ok());
+}
+
+TEST(Regression, StructuralDifferencesAreNamed) {
+  TestConfig c;
+  auto r = compare_tables("s", table({0, 1, 2}, {0, 0, 0}), table({0, 1}, {0, 0}), c);
+  ASSERT_EQ(r.problems.size(), 1u);
+  EXPECT_EQ(r.problems[0], "expected 3 rows, got 2 (the first 2 are compared)");
+  auto shifted = compare_tables("s", table({0, 1}, {0, 0}), table({0, 1.5}, {0, 0}), c);
+  ASSERT_EQ(shifted.problems.size(), 1u);
+  EXPECT_NE(shifted.problems[0].find("the time of row 2 differs: expected t = 1, got 1.5"), std::string::npos);
+  Table other = table({0}, {0});
+  other.columns = {"z"};
+  auto cols = compare_tables("s", table({0}, {0}), other, c);
+  EXPECT_EQ(cols.problems[0], "columns differ: expected [y], got [z]");
+}
+
+TEST(Regression, NaNMatchesOnlyNaN) {
+  TestConfig c;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(compare_tables("s", table({0}, {nan}), table({0}, {nan}), c).ok());
+  EXPECT_FALSE(compare_tables("s", table({0}, {nan}), table({0}, {0}), c).ok());
+}
+
+TEST(Regression, GoldenCsvRoundTripsExactly) {
+  const fs::path p = fs::temp_directory_path() / "blockflow_golden_roundtrip.csv";
+  Table t = table({0, 0.1, 1e-300}, {0.1 + 0.2, 1.0 / 3.0, -5e-324});
+  write_csv_table(p, t);
+  Table back = read_csv_table(p);
+  EXPECT_EQ(back.columns, t.columns);
+  EXPECT_EQ(back.t, t.t);
+  EXPECT_EQ(back.rows, t.rows);  // bit-identical
+  fs::remove(p);
+}
+
+// ---- the command, on a copy of the first-order lag example ----
+
+class RegressionCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("blockflow_regression_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    std::ifstream in(std::string(BLOCKFLOW_SOURCE_DIR) + "/diagrams/examples/first_order_lag.json");
+    std::ostringstream os;
+    os << in.rdbuf();
+    original_ = os.str();
+    write(original_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  void write(const std::string& text) { std::ofstream(dir_ / "lag.json") << text; }
+  // The same diagram with 1/tau changed by 1e-3 (2 -> 2.002).
+  std::string changed() const {
+    std::string s = original_;
+    const std::string from = "\"inv_tau\": 2.0";
+    s.replace(s.find(from), from.size(), "\"inv_tau\": 2.002");
+    return s;
+  }
+  std::string diagram() const { return (dir_ / "lag.json").string(); }
+  fs::path dir_;
+  std::string original_;
+};
+
+TEST_F(RegressionCli, UpdateThenTestPasses) {
+  std::string out;
+  ASSERT_EQ(run_cli("test --update " + diagram(), &out), 0) << out;
+  EXPECT_NE(out.find("created " + (dir_ / "expected" / "lag" / "log.csv").string() + " (100 rows)"), std::string::npos) << out;
+  ASSERT_EQ(run_cli("test " + diagram(), &out), 0) << out;
+  EXPECT_NE(out.find("PASS " + diagram() + " (1 scopes, 2 signals, 200 samples)"), std::string::npos) << out;
+}
+
+// y = K (1 - exp(-a (t - 1))) for t >= 1. Changing a by da changes y by K s exp(-a s) da with
+// s = t - 1: zero up to t = 1, first visible at t = 1.05, largest near s = 1/a = 0.5 (t = 1.5),
+// where it is exactly 2 (exp(-1) - exp(-1.001)) = 7.354e-4.
+TEST_F(RegressionCli, ASmallParameterChangeFailsNamingTheSignalAndTheTimes) {
+  ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
+  write(changed());
+  std::string out;
+  EXPECT_EQ(run_cli("test " + diagram(), &out), 1) << out;
+  EXPECT_NE(out.find("FAIL " + diagram()), std::string::npos) << out;
+  EXPECT_NE(out.find("log.y: 79 of 100 samples outside"), std::string::npos) << out;  // t = 1.05 ... 4.95
+  EXPECT_NE(out.find("first at t = 1.05 (expected"), std::string::npos) << out;
+  EXPECT_NE(out.find("largest error 0.000735 at t = 1.5 (expected"), std::string::npos) << out;
+  EXPECT_EQ(out.find("log.u:"), std::string::npos) << "the input did not change:\n" << out;
+  EXPECT_NE(out.find("blockflow test: 1 diagram, 0 passed, 1 failed"), std::string::npos) << out;
+}
+
+TEST_F(RegressionCli, AChangeWithinTheToleranceStillPasses) {
+  ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
+  std::string s = changed();
+  s.insert(s.find("\"simulation\""), "\"test\": {\"atol\": 1e-3},\n  ");
+  write(s);
+  std::string out;
+  EXPECT_EQ(run_cli("test " + diagram(), &out), 0) << out;
+  // ... and with a per-signal tolerance tighter than the change, it fails again.
+  s.replace(s.find("\"test\": {\"atol\": 1e-3}"), 22, "\"test\": {\"atol\": 1e-3, \"signals\": {\"log.y\": {\"atol\": 1e-4}}}");
+  write(s);
+  EXPECT_EQ(run_cli("test " + diagram(), &out), 1) << out;
+}
+
+TEST_F(RegressionCli, UpdateSaysWhatChanged) {
+  ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
+  write(changed());
+  std::string out;
+  ASSERT_EQ(run_cli("test --update " + diagram(), &out), 0) << out;
+  EXPECT_NE(out.find("updated " + (dir_ / "expected" / "lag" / "log.csv").string()), std::string::npos) << out;
+  EXPECT_NE(out.find("log.y: 79 of 100 samples changed"), std::string::npos) << out;
+  ASSERT_EQ(run_cli("test --update " + diagram(), &out), 0);
+  EXPECT_NE(out.find("unchanged"), std::string::npos) << out;
+}
+
+TEST_F(RegressionCli, MissingGoldenAndFailedExpectation) {
+  std::string out;
+  EXPECT_EQ(run_cli("test " + diagram(), &out), 1);
+  EXPECT_NE(out.find("log: no golden trace"), std::string::npos) << out;
+  ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
+  // The lag has no metric block: an expectation on a missing metric fails.
+  std::string s = original_;
+  s.insert(s.find("\"simulation\""), "\"expect\": {\"metrics.nope\": {\"max\": 1}},\n  ");
+  write(s);
+  EXPECT_EQ(run_cli("test " + diagram(), &out), 1);
+  EXPECT_NE(out.find("expect metrics.nope: the diagram reports no such metric"), std::string::npos) << out;
+}
+
+TEST_F(RegressionCli, BadTestConfigIsReported) {
+  std::string s = original_;
+  s.insert(s.find("\"simulation\""), "\"test\": {\"atoll\": 1},\n  ");
+  write(s);
+  std::string out;
+  EXPECT_EQ(run_cli("test " + diagram(), &out), 1);
+  EXPECT_NE(out.find("error[test.config] /test/atoll: unknown key \"atoll\""), std::string::npos) << out;
+}
+
+// Same diagram, same parameters: bit-identical traces, whatever --jobs.
+TEST_F(RegressionCli, RunsAreBitIdenticalAcrossRunsAndJobs) {
+  for (int i = 0; i < 3; ++i) fs::copy_file(dir_ / "lag.json", dir_ / ("lag" + std::to_string(i) + ".json"));
+  fs::remove(dir_ / "lag.json");
+  ASSERT_EQ(run_cli("test --update -q -j1 " + dir_.string()), 0);
+  std::string out;
+  EXPECT_EQ(run_cli("test -j3 " + dir_.string(), &out), 0) << out;  // zero tolerance would pass too:
+  for (int i = 1; i < 3; ++i) {
+    std::ifstream a(dir_ / "expected" / "lag0" / "log.csv"), b(dir_ / "expected" / ("lag" + std::to_string(i)) / "log.csv");
+    std::stringstream sa, sb;
+    sa << a.rdbuf();
+    sb << b.rdbuf();
+    EXPECT_EQ(sa.str(), sb.str());
+  }
+}
+
+}  // namespace
+}  // namespace blockflow::testing

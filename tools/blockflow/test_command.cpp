@@ -1,0 +1,213 @@
+#include "test_command.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <thread>
+
+#include "blockflow/diagram_builder.h"
+#include "blockflow/regression.h"
+#include "blockflow/registry.h"
+#include "blockflow/simulator.h"
+
+namespace blockflow::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Outcome {
+  bool ok = false;
+  std::string text;  // what to print for this diagram
+};
+
+// Diagram files under the given paths: files as given, folders searched recursively for
+// *.json, skipping golden folders named "expected".
+std::vector<fs::path> collect(const std::vector<std::string>& paths, std::string& error) {
+  std::vector<fs::path> out;
+  for (const auto& p : paths) {
+    std::error_code ec;
+    if (fs::is_regular_file(p, ec)) {
+      out.emplace_back(p);
+    } else if (fs::is_directory(p, ec)) {
+      std::vector<fs::path> found;
+      for (auto it = fs::recursive_directory_iterator(p, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+        if (it->is_directory() && it->path().filename() == "expected") {
+          it.disable_recursion_pending();
+          continue;
+        }
+        if (it->is_regular_file() && it->path().extension() == ".json") found.push_back(it->path());
+      }
+      std::sort(found.begin(), found.end());
+      out.insert(out.end(), found.begin(), found.end());
+    } else {
+      error = "error[file.not_found] " + p + ": no such file or folder";
+      return {};
+    }
+  }
+  return out;
+}
+
+Outcome test_one(const fs::path& file, const Registry& registry, bool update) {
+  Outcome o;
+  const std::string label = file.string();
+  try {
+    LoadOptions lo;
+    lo.defer_errors = true;
+    DiagramSpec spec = load_diagram_file(file, lo);
+    auto diagram = build_diagram(spec, registry);
+    TestConfig config = read_test_config(spec);
+    Simulator sim(*diagram, spec.simulation);
+    MemoryRecorder rec;
+    sim.add_observer(&rec);
+    sim.run();
+
+    std::string body;
+    bool ok = true;
+    long long signals = 0, samples = 0;
+    if (update) {
+      std::vector<std::string> kept;
+      for (const auto& trace : rec.traces()) {
+        const fs::path golden = config.golden_dir / (trace.id + ".csv");
+        Table actual = table_from_trace(trace, config.every);
+        std::string what = "created";
+        std::error_code ec;
+        if (fs::exists(golden, ec)) {
+          try {
+            TestConfig exact = config;
+            exact.tolerance = Tolerance{0, 0, 0};
+            exact.signals.clear();
+            ScopeReport r = compare_tables(trace.id, read_csv_table(golden), actual, exact);
+            if (r.ok()) {
+              what = "unchanged";
+            } else {
+              what = "updated";
+              for (const auto& p : r.problems) body += "    " + p + "\n";
+              for (const auto& s : r.signals)
+                if (!s.ok())
+                  body += "    " + s.signal + ": " + std::to_string(s.failures) + " of " + std::to_string(s.samples) +
+                          " samples changed, largest change " + std::to_string(s.worst_error) + " at t = " +
+                          format_double(s.worst_t) + "\n";
+            }
+          } catch (const std::exception&) {
+            what = "rewritten (the old file could not be read)";
+          }
+        }
+        write_csv_table(golden, actual);
+        kept.push_back(golden.filename().string());
+        body = "  " + what + " " + golden.string() + " (" + std::to_string(actual.t.size()) + " rows)\n" + body;
+      }
+      std::error_code ec;
+      if (fs::is_directory(config.golden_dir, ec))
+        for (const auto& e : fs::directory_iterator(config.golden_dir, ec))
+          if (e.path().extension() == ".csv" && std::find(kept.begin(), kept.end(), e.path().filename().string()) == kept.end()) {
+            fs::remove(e.path(), ec);
+            body += "  removed " + e.path().string() + " (no scope of that name any more)\n";
+          }
+      o.ok = true;
+      o.text = "UPDATED " + label + "\n" + body;
+      return o;
+    }
+    for (const auto& trace : rec.traces()) {
+      const fs::path golden = config.golden_dir / (trace.id + ".csv");
+      std::error_code ec;
+      if (!fs::exists(golden, ec)) {
+        body += "  " + trace.id + ": no golden trace " + golden.string() + "; create it with `blockflow test --update " + label + "`\n";
+        ok = false;
+        continue;
+      }
+      Table expected;
+      try {
+        expected = read_csv_table(golden);
+      } catch (const std::exception& e) {
+        body += "  " + trace.id + ": " + e.what() + "\n";
+        ok = false;
+        continue;
+      }
+      ScopeReport r = compare_tables(trace.id, expected, table_from_trace(trace, config.every), config);
+      signals += static_cast<long long>(r.signals.size());
+      for (const auto& s : r.signals) samples += s.samples;
+      if (!r.ok()) {
+        ok = false;
+        body += describe(r);
+      }
+    }
+    const auto metrics = sim.metrics();
+    for (const auto& x : config.expectations) {
+      const std::string id = x.key.substr(std::string("metrics.").size());
+      auto it = std::find_if(metrics.begin(), metrics.end(), [&](const auto& m) { return m.first == id; });
+      if (it == metrics.end()) {
+        body += "  expect " + x.key + ": the diagram reports no such metric\n";
+        ok = false;
+        continue;
+      }
+      const double v = it->second;
+      const bool pass = std::isfinite(v) && (!x.min || v >= *x.min) && (!x.max || v <= *x.max);
+      if (!pass) {
+        ok = false;
+        body += "  expect " + x.key + " = " + format_double(v) + ", outside [" + (x.min ? format_double(*x.min) : "-inf") + ", " +
+                (x.max ? format_double(*x.max) : "inf") + "]\n";
+      }
+    }
+    o.ok = ok;
+    o.text = (ok ? "PASS " : "FAIL ") + label + " (" + std::to_string(rec.traces().size()) + " scopes, " +
+             std::to_string(signals) + " signals, " + std::to_string(samples) + " samples" +
+             (config.expectations.empty() ? "" : ", " + std::to_string(config.expectations.size()) + " expectations") + ")\n" + body;
+  } catch (const DiagramError& e) {
+    o.text = "FAIL " + label + " (invalid diagram)\n";
+    for (const auto& d : e.diagnostics()) o.text += "  " + d.format() + "\n";
+  } catch (const RunError& e) {
+    o.text = "FAIL " + label + " (the run failed)\n  " + e.format() + "\n";
+  } catch (const std::exception& e) {
+    o.text = "FAIL " + label + "\n  " + e.what() + "\n";
+  }
+  return o;
+}
+
+}  // namespace
+
+void add_test_command(CLI::App& app, TestOptions& options) {
+  auto* test = app.add_subcommand("test", "run diagrams and compare every scope with its golden trace");
+  test->add_option("paths", options.paths, "diagram files or folders (searched for *.json; default: diagrams)");
+  test->add_flag("--update", options.update, "rewrite the golden traces from this run, and say what changed");
+  test->add_option("-j,--jobs", options.jobs, "diagrams run at the same time")->check(CLI::Range(1, 256));
+  test->add_flag("-q,--quiet", options.quiet, "print only failures and the summary");
+}
+
+int run_test_command(const TestOptions& options) {
+  std::string error;
+  auto paths = options.paths.empty() ? std::vector<std::string>{"diagrams"} : options.paths;
+  auto files = collect(paths, error);
+  if (!error.empty()) {
+    std::fprintf(stderr, "%s\n", error.c_str());
+    return 2;
+  }
+  if (files.empty()) {
+    std::fprintf(stderr, "error[test.none] no diagram files (*.json) under %s\n", paths[0].c_str());
+    return 2;
+  }
+  Registry registry;
+  register_builtin_blocks(registry);
+  std::vector<Outcome> outcomes(files.size());
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t i; (i = next.fetch_add(1)) < files.size();) outcomes[i] = test_one(files[i], registry, options.update);
+  };
+  std::vector<std::thread> pool;
+  const int n = std::min<int>(options.jobs, static_cast<int>(files.size()));
+  for (int k = 1; k < n; ++k) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  std::size_t failed = 0;
+  for (const auto& o : outcomes) {
+    if (!o.ok) ++failed;
+    if (!o.ok || !options.quiet) std::fputs(o.text.c_str(), stdout);
+  }
+  std::printf("blockflow test: %zu diagram%s, %zu %s, %zu failed\n", files.size(), files.size() == 1 ? "" : "s",
+              files.size() - failed, options.update ? "updated" : "passed", failed);
+  return failed ? 1 : 0;
+}
+
+}  // namespace blockflow::cli
