@@ -16,8 +16,11 @@ find_package(nlohmann_json 3.11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 
-# -Wno-restrict: GCC 12 false positive on std::string concatenation at -O2 (GCC bug 105329)
-add_compile_options(-Wall -Wextra -Wpedantic -Wno-restrict)
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 false positive on std::string concatenation at -O2 (GCC bug 105329)
+  add_compile_options(-Wno-restrict)
+endif()
 
 # ---- engine: knows blocks, diagrams, solvers; nothing about any application ----
 file(GLOB BLOCKFLOW_ENGINE_SOURCES CONFIGURE_DEPENDS engine/src/*.cpp engine/src/solvers/*.cpp)
@@ -46,4 +49,12 @@ target_link_libraries(blockflow PRIVATE blockflow_blocks blockflow_engine CLI11:
 if(BLOCKFLOW_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+# libFuzzer target for the loader and builder (tools/fuzz): needs clang.
+option(BLOCKFLOW_FUZZ "Build the libFuzzer target (clang only)" OFF)
+if(BLOCKFLOW_FUZZ)
+  add_executable(diagram_fuzzer tests/fuzz/diagram_fuzzer.cpp)
+  target_link_libraries(diagram_fuzzer PRIVATE blockflow_blocks blockflow_engine)
+  target_link_options(diagram_fuzzer PRIVATE -fsanitize=fuzzer)
 endif()

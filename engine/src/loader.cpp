@@ -22,9 +22,19 @@ using detail::escape_pointer_token;
 constexpr std::size_t kMaxBlocks = 1'000'000;
 constexpr std::size_t kMaxFileBytes = 256u << 20;  // 256 MiB
 
+bool is_alpha(char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '_'; }
+bool is_digit(char c) { return c >= '0' && c <= '9'; }
+
+// [A-Za-z_][A-Za-z0-9_]*, at most 128 characters
 bool is_identifier(const std::string& s) {
-  static const std::regex re("[A-Za-z_][A-Za-z0-9_]*");
-  return s.size() <= 128 && std::regex_match(s, re);
+  if (s.empty() || s.size() > 128 || !is_alpha(s[0])) return false;
+  return std::all_of(s.begin(), s.end(), [](char c) { return is_alpha(c) || is_digit(c); });
+}
+
+// [A-Za-z0-9_][A-Za-z0-9_.-]*, at most 128 characters: safe as a folder name
+bool is_safe_name(const std::string& s) {
+  if (s.empty() || s.size() > 128 || !(is_alpha(s[0]) || is_digit(s[0]))) return false;
+  return std::all_of(s.begin(), s.end(), [](char c) { return is_alpha(c) || is_digit(c) || c == '.' || c == '-'; });
 }
 
 std::string type_name(const json& v) {
@@ -84,6 +94,12 @@ class Loader {
     }
     try {
       doc = json::parse(text_);
+    } catch (const json::out_of_range& e) {
+      // a number too large for a double (1e400)
+      std::string what = e.what();
+      auto pos = what.find("] ");
+      diags_.add("json.parse", "", source_ + " is not usable JSON: " + (pos == std::string::npos ? what : what.substr(pos + 2)));
+      diags_.throw_if_any();
     } catch (const json::parse_error& e) {
       // e.byte is the offset of the error; turn it into a line for the message.
       int line = 1;
@@ -137,9 +153,8 @@ class Loader {
     // --- name, description ---
     if (doc.contains("name")) {
       const json& n = doc["name"];
-      static const std::regex safe("[A-Za-z0-9_][A-Za-z0-9_.-]*");
       if (!n.is_string()) add("diagram.type", "/name", "expected a string, got " + type_name(n));
-      else if (n.get<std::string>().size() > 128 || !std::regex_match(n.get<std::string>(), safe))
+      else if (!is_safe_name(n.get<std::string>()))
         add("diagram.name", "/name", "the name is used as a folder name: letters, digits, '_', '-', '.' only, got " + n.dump());
       else spec.name = n.get<std::string>();
     }

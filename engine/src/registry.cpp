@@ -67,7 +67,9 @@ Params Registry::check_params(const BlockTypeInfo& info, const std::string& bloc
     diags.add("diagram.type", pointer, who + ": params must be an object");
     return Params(values);
   }
-  for (const auto& [name, value] : raw.items()) {
+  for (const auto& item : raw.items()) {
+    const std::string& name = item.key();
+    const nlohmann::json& value = item.value();
     auto spec = std::find_if(info.params.begin(), info.params.end(), [&](const ParamSpec& p) { return p.name == name; });
     if (spec == info.params.end()) {
       std::string known;

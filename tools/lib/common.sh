@@ -40,7 +40,7 @@ ensure_packages() {
   fi
 }
 
-# configure_build DIR [cmake args...]: configure DIR (Release) once.
+# configure_build DIR [cmake args...]: configure DIR (Release) once. CC/CXX from the caller.
 configure_build() {
   local dir=$1; shift
   if [ ! -f "$dir/CMakeCache.txt" ]; then
