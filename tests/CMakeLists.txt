@@ -19,3 +19,8 @@ add_test(NAME docs.blocks_reference_is_current
 
 # Every diagram in diagrams/ against its golden trace (docs/regression-tests.md).
 add_test(NAME regression.diagrams COMMAND blockflow test -j2 ${PROJECT_SOURCE_DIR}/diagrams)
+
+# Invalid diagrams that validate and run must refuse cleanly: exit 2, the expected error id, no
+# crash, no output folder (tests/bad/README.md; engine weaknesses are "known-bug" lines there).
+add_test(NAME bad_diagrams.rejected COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/bad/check.sh $<TARGET_FILE:blockflow>)
+set_tests_properties(bad_diagrams.rejected PROPERTIES TIMEOUT 1200)

@@ -51,7 +51,7 @@ void Demux::resolve_widths(std::span<const int> input_widths) {
   if (w == kInheritWidth) return;  // called early to break a width cycle: nothing to check yet
   const int n = num_outputs();
   if (!widths_.empty()) {
-    const int total = std::accumulate(widths_.begin(), widths_.end(), 0);
+    const long long total = std::accumulate(widths_.begin(), widths_.end(), 0LL);
     if (w != total) {
       throw BlockError("input u has width " + std::to_string(w) + "; expected " + std::to_string(total) +
                        ", the sum of widths " + join_widths(widths_));
@@ -94,6 +94,8 @@ void register_demux(Registry& registry) {
                  param("widths", ParamType::Vector)
                      .optional()
                      .min(1)
+                     .max(kMaxPortWidth)
+                     .max_elements(kMaxPortsPerBlock)
                      .doc("width of each output (whole numbers); absent: equal pieces")};
   info.factory = make_factory<Demux>();
   registry.add(std::move(info));

@@ -8,10 +8,18 @@
 
 namespace blockflow::blocks {
 
+namespace {
+constexpr long long kMaxColumns = 100'000;
+}  // namespace
+
 Scope::Scope(const BlockConfig& config) {
   const Params& params = config.params;
   const int n =
       params.has("inputs") ? params.integer("inputs") : std::max(1, config.highest_numbered_input());
+  if (n > kMaxPortsPerBlock)  // before making a label per input
+    throw BlockError("a connection names input u" + std::to_string(n) + "; a scope has at most " +
+                         std::to_string(kMaxPortsPerBlock) + " inputs",
+                     "block.too_many_ports");
   if (params.has("labels")) {
     labels_ = params.strings("labels");
     if (static_cast<int>(labels_.size()) != n) {
@@ -41,6 +49,11 @@ Scope::Scope(const BlockConfig& config) {
 
 void Scope::resolve_widths(std::span<const int> input_widths) {
   if (std::find(input_widths.begin(), input_widths.end(), kInheritWidth) != input_widths.end()) return;
+  long long total = 0;
+  for (int w : input_widths) total += w;
+  if (total > kMaxColumns)  // before making a name per column
+    throw BlockError("a scope records at most " + std::to_string(kMaxColumns) + " values per row, its inputs carry " +
+                     std::to_string(total));
   columns_.clear();
   for (std::size_t i = 0; i < input_widths.size(); ++i) {
     const int w = input_widths[i];
@@ -62,7 +75,7 @@ void register_scope(Registry& registry) {
       "Records its inputs for the observers (memory, CSV files), one column per element, named by "
       "`labels` or by the signal's source (\"block.port\", \"block.port[i]\" for vectors). Without "
       "`period` it records at every major step, t = 0 and t_end included; with it, at t = offset + "
-      "k period (s) below t_end.";
+      "k period (s) below t_end. At most 100 000 columns.";
   info.inputs = {{"u1 ... un", "any", "signals to record"}};
   info.outputs = {};
   info.params = {param("period", ParamType::Number)

@@ -2,17 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <map>
 #include <numeric>
 #include <queue>
 #include <set>
+#include <unordered_map>
 
 namespace blockflow {
 
 namespace {
 
-constexpr long long kMaxWidth = 1'000'000;           // one port
 constexpr long long kMaxTotal = 100'000'000;         // all signals, all states
 constexpr long long kMaxBaseTicksPerPeriod = 10'000; // base = smallest period / q, q <= this
 
@@ -21,6 +22,12 @@ std::string port_list(const std::vector<Port>& ports) {
   std::string s;
   for (const auto& p : ports) s += (s.empty() ? "" : ", ") + p.name;
   return s;
+}
+
+std::string format_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.12g", v);
+  return buf;
 }
 
 std::string width_text(int w) { return w == kInheritWidth ? "unresolved" : std::to_string(w); }
@@ -190,40 +197,58 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
         failed[b] = 1;
       }
     };
-    bool progress = true;
-    while (progress) {
-      progress = false;
-      for (int b = 0; b < nb; ++b) {
-        if (final_done[b] || failed[b]) continue;
-        auto w = input_widths(b);
-        if (std::all_of(w.begin(), w.end(), [](int x) { return x != kInheritWidth; })) {
-          // Widths guessed early (to break a cycle) are recomputed from the full inputs; a
-          // different answer means blocks downstream already used a wrong width.
-          std::vector<int> guessed;
-          for (int o = 0; o < blocks[b]->num_outputs(); ++o) {
-            guessed.push_back(early[b] ? blocks[b]->output_port(o).width : kInheritWidth);
-            if (early[b] && early_outputs[b][o]) blocks[b]->set_output_width(o, kInheritWidth);
-          }
-          call(b, w);
-          for (int o = 0; o < blocks[b]->num_outputs(); ++o)
-            if (early[b] && early_outputs[b][o] && blocks[b]->output_port(o).width != guessed[o]) {
-              diags.add("width.unresolved", block_ptr(b),
-                        "the width of " + blocks[b]->id() + "." + blocks[b]->output_port(o).name + " in a loop of blocks that inherit widths was inferred as " +
-                            width_text(guessed[o]) + " from part of its inputs, then as " + width_text(blocks[b]->output_port(o).width) +
-                            " from all of them; give one block in the loop an explicit width");
-              failed[b] = 1;
-            }
-          final_done[b] = 1;
-          progress = true;
-        }
+    // Worklist: a block is looked at again only when one of its sources gained widths, so a
+    // diagram is resolved in time proportional to its connections, whatever its order.
+    std::vector<std::vector<int>> consumers(nb);
+    for (const auto& cn : d->connections_) consumers[cn.from_block].push_back(cn.to_block);
+    std::vector<int> work;
+    for (int b = nb - 1; b >= 0; --b) work.push_back(b);
+    auto resolve_final = [&](int b) {
+      auto w = input_widths(b);
+      if (!std::all_of(w.begin(), w.end(), [](int x) { return x != kInheritWidth; })) return false;
+      // Widths guessed early (to break a cycle) are recomputed from the full inputs; a
+      // different answer means blocks downstream already used a wrong width.
+      std::vector<int> guessed;
+      for (int o = 0; o < blocks[b]->num_outputs(); ++o) {
+        guessed.push_back(early[b] ? blocks[b]->output_port(o).width : kInheritWidth);
+        if (early[b] && early_outputs[b][o]) blocks[b]->set_output_width(o, kInheritWidth);
       }
-      if (progress) continue;
+      call(b, w);
+      for (int o = 0; o < blocks[b]->num_outputs(); ++o)
+        if (early[b] && early_outputs[b][o] && blocks[b]->output_port(o).width != guessed[o]) {
+          diags.add("width.unresolved", block_ptr(b),
+                    "the width of " + blocks[b]->id() + "." + blocks[b]->output_port(o).name +
+                        " in a loop of blocks that inherit widths was inferred as " + width_text(guessed[o]) +
+                        " from part of its inputs, then as " + width_text(blocks[b]->output_port(o).width) +
+                        " from all of them; give one block in the loop an explicit width");
+          failed[b] = 1;
+        }
+      final_done[b] = 1;
+      return true;
+    };
+    auto push_consumers = [&](int b) {
+      for (int c : consumers[b])
+        if (!final_done[c] && !failed[c]) work.push_back(c);
+    };
+    while (true) {
+      while (!work.empty()) {
+        const int b = work.back();
+        work.pop_back();
+        if (final_done[b] || failed[b]) continue;
+        const bool had_outputs = outputs_known(b);
+        if (resolve_final(b) || (!had_outputs && outputs_known(b))) push_consumers(b);
+      }
+      // Stuck: a cycle of inherited widths. Resolve early what partial inputs allow.
+      bool progress = false;
       for (int b = 0; b < nb; ++b) {
         if (final_done[b] || failed[b] || outputs_known(b)) continue;
         auto w = input_widths(b);
         if (std::any_of(w.begin(), w.end(), [](int x) { return x != kInheritWidth; })) {
           call_early(b, w, call);
-          if (outputs_known(b)) progress = true;
+          if (outputs_known(b)) {
+            progress = true;
+            push_consumers(b);
+          }
         }
       }
       if (progress) continue;
@@ -239,24 +264,30 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
             assumed_scalar.insert({b, i});
           }
         call_early(b, w, call);
-        if (outputs_known(b)) progress = true;
+        if (outputs_known(b)) {
+          progress = true;
+          push_consumers(b);
+        }
       }
+      if (!progress) break;
     }
+    const bool any_failed = std::any_of(failed.begin(), failed.end(), [](char f) { return f != 0; });
     for (int b = 0; b < nb; ++b) {
       if (failed[b]) continue;
       std::string unresolved;
       for (const auto& p : blocks[b]->outputs())
         if (p.width == kInheritWidth) unresolved += (unresolved.empty() ? "" : ", ") + p.name;
       if (!final_done[b] || !unresolved.empty()) {
+        if (any_failed) continue;  // downstream of a block already reported
         diags.add("width.unresolved", block_ptr(b),
                   "the width of " + who(b) + (unresolved.empty() ? " inputs" : " output(s) " + unresolved) +
                       " cannot be inferred (a loop of blocks that all inherit widths); give one block in the loop an explicit width, e.g. an integrator's or unit_delay's vector 'initial'");
         continue;
       }
       for (const auto& p : blocks[b]->outputs())
-        if (p.width < 1 || p.width > kMaxWidth)
+        if (p.width < 1 || p.width > kMaxPortWidth)
           diags.add("width.invalid", block_ptr(b),
-                    who(b) + " output " + p.name + " has width " + std::to_string(p.width) + "; expected 1 to " + std::to_string(kMaxWidth));
+                    who(b) + " output " + p.name + " has width " + std::to_string(p.width) + "; expected 1 to " + std::to_string(kMaxPortWidth));
     }
     diags.throw_if_any();
     // Every connection: source width equals the input's width.
@@ -327,9 +358,9 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
       if (st.is_fixed_in_minor_step()) d->time_event_blocks_.push_back(b);
       if (st.is_discrete()) {
         if (!(std::isfinite(st.period) && st.period > 0))
-          diags.add("sample_time.invalid", block_ptr(b), who(b) + " has sample period " + std::to_string(st.period) + "; expected > 0");
+          diags.add("sample_time.invalid", block_ptr(b), who(b) + " has sample period " + format_number(st.period) + "; expected > 0");
         else if (!(std::isfinite(st.offset) && st.offset >= 0 && st.offset < st.period))
-          diags.add("sample_time.invalid", block_ptr(b), who(b) + " has offset " + std::to_string(st.offset) + "; expected 0 <= offset < period");
+          diags.add("sample_time.invalid", block_ptr(b), who(b) + " has offset " + format_number(st.offset) + "; expected 0 <= offset < period");
       }
       if (blocks[b]->continuous_state_size() > 0 && !st.is_continuous() && !st.is_inherited())
         diags.add("sample_time.invalid", block_ptr(b),
@@ -343,33 +374,38 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
       if (!blocks[b]->sample_time().is_inherited()) done[b] = 1;
       else if (blocks[b]->continuous_state_size() > 0) { blocks[b]->set_sample_time(SampleTime::continuous()); done[b] = 1; }
     }
-    bool progress = true;
-    while (progress) {
-      progress = false;
-      for (int b = 0; b < nb; ++b) {
-        if (done[b]) continue;
-        bool ready = true, any_cont = false, any_fim = false, mixed = false;
-        const SampleTime* disc = nullptr;
-        for (int i = 0; i < blocks[b]->num_inputs() && ready; ++i) {
-          int sb = source[b][i].first;
-          if (!done[sb]) { ready = false; break; }
-          const SampleTime& s = blocks[sb]->sample_time();
-          if (s.is_continuous()) any_cont = true;
-          else if (s.is_fixed_in_minor_step()) any_fim = true;
-          else if (s.is_discrete()) {
-            if (disc && !(*disc == s)) mixed = true;
-            disc = &s;
-          }
+    // Worklist over the connections, as for the widths.
+    std::vector<std::vector<int>> fed(nb);
+    for (const auto& cn : d->connections_) fed[cn.from_block].push_back(cn.to_block);
+    std::vector<int> work;
+    for (int b = nb - 1; b >= 0; --b)
+      if (!done[b]) work.push_back(b);
+    while (!work.empty()) {
+      const int b = work.back();
+      work.pop_back();
+      if (done[b]) continue;
+      bool ready = true, any_cont = false, any_fim = false, mixed = false;
+      const SampleTime* disc = nullptr;
+      for (int i = 0; i < blocks[b]->num_inputs(); ++i) {
+        int sb = source[b][i].first;
+        if (!done[sb]) { ready = false; break; }
+        const SampleTime& s = blocks[sb]->sample_time();
+        if (s.is_continuous()) any_cont = true;
+        else if (s.is_fixed_in_minor_step()) any_fim = true;
+        else if (s.is_discrete()) {
+          if (disc && !(*disc == s)) mixed = true;
+          disc = &s;
         }
-        if (!ready) continue;
-        SampleTime st = SampleTime::constant();
-        if (any_cont) st = SampleTime::continuous();
-        else if (any_fim || mixed) st = SampleTime::fixed_in_minor_step();
-        else if (disc) st = *disc;
-        blocks[b]->set_sample_time(st);
-        done[b] = 1;
-        progress = true;
       }
+      if (!ready) continue;
+      SampleTime st = SampleTime::constant();
+      if (any_cont) st = SampleTime::continuous();
+      else if (any_fim || mixed) st = SampleTime::fixed_in_minor_step();
+      else if (disc) st = *disc;
+      blocks[b]->set_sample_time(st);
+      done[b] = 1;
+      for (int c : fed[b])
+        if (!done[c]) work.push_back(c);
     }
     // A loop of inherited blocks with no other driver: evaluate them at every step (always
     // correct for a stateless block).
@@ -397,9 +433,13 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
         if (ok) base = cand;
       }
       if (base == 0) {
-        std::string ps;
-        for (double t : times) ps += (ps.empty() ? "" : ", ") + std::to_string(t);
-        diags.add("sample_time.incommensurate", "",
+        std::string ps, ptr;
+        for (double t : times) ps += (ps.empty() ? "" : ", ") + format_number(t);
+        for (int b = 0; b < nb && ptr.empty(); ++b)
+          if (blocks[b]->sample_time().is_discrete() && blocks[b]->sample_time().period != smallest &&
+              blocks[b]->sample_time().offset != smallest)
+            ptr = block_ptr(b);
+        diags.add("sample_time.incommensurate", ptr,
                   "the sample periods and offsets (" + ps + " s) have no common base tick of at least smallest/" +
                       std::to_string(kMaxBaseTicksPerPeriod) + "; use periods that are multiples of a common step");
         diags.throw_if_any();
@@ -527,14 +567,16 @@ std::unique_ptr<Diagram> build_diagram(const DiagramSpec& spec, const Registry& 
   diags.append(spec.deferred);
   DiagramBuilder builder;
   builder.set_name(spec.name);
+  std::unordered_map<std::string, std::vector<const ConnectionSpec*>> into;  // by destination block
+  for (const auto& c : spec.connections) into[c.to.block].push_back(&c);
   for (const auto& bs : spec.blocks) {
     BlockConfig config;
     config.id = bs.id;
-    for (const auto& c : spec.connections) {
-      if (c.to.block != bs.id) continue;
-      config.connected_inputs.push_back(c.to.port);
-      config.input_sources[c.to.port] = c.from.text();
-    }
+    if (auto it = into.find(bs.id); it != into.end())
+      for (const ConnectionSpec* c : it->second) {
+        config.connected_inputs.push_back(c->to.port);
+        config.input_sources[c->to.port] = c->from.text();
+      }
     auto block = registry.create(bs.type, std::move(config), bs.params, bs.pointer, diags);
     if (block) builder.add_block(bs.id, std::move(block), bs.pointer);
     else builder.ignore_block(bs.id);

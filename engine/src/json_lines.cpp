@@ -1,5 +1,6 @@
 #include "json_lines.h"
 
+#include <set>
 #include <vector>
 
 namespace blockflow::detail {
@@ -20,6 +21,7 @@ JsonLines::JsonLines(const std::string& text, int max_depth) {
     std::string key;
     long index = 0;
     bool expect_key;
+    std::set<std::string> keys;
   };
   std::vector<Frame> stack;
   int line = 1;
@@ -44,6 +46,10 @@ JsonLines::JsonLines(const std::string& text, int max_depth) {
         s += text[i];
       }
       if (!stack.empty() && stack.back().object && stack.back().expect_key) {
+        if (!stack.back().keys.insert(s).second) {
+          stack.back().key = s;
+          duplicates_.push_back({pointer(), line});
+        }
         stack.back().key = std::move(s);
       } else {
         record();
@@ -60,7 +66,11 @@ JsonLines::JsonLines(const std::string& text, int max_depth) {
     }
     if (c == '{' || c == '[') {
       record();
-      stack.push_back({c == '{', "", 0, c == '{'});
+      stack.push_back({c == '{', "", 0, c == '{', {}});
+      if (static_cast<int>(stack.size()) > depth_) {
+        depth_ = static_cast<int>(stack.size());
+        depth_line_ = line;
+      }
       continue;
     }
     if (c == '}' || c == ']') {

@@ -4,6 +4,7 @@
 // in a parsed value, so this scans the (already validated) text once.
 #include <map>
 #include <string>
+#include <vector>
 
 namespace blockflow::detail {
 
@@ -14,9 +15,20 @@ class JsonLines {
   JsonLines(const std::string& text, int max_depth);
   // Line of the value at `pointer`, or of its nearest recorded parent; 0 when unknown.
   int line(const std::string& pointer) const;
+  // The deepest nesting of arrays and objects, and the line where it was first reached.
+  int depth() const { return depth_; }
+  int depth_line() const { return depth_line_; }
+  // Keys that appear twice in one object (JSON allows it; nlohmann-json keeps the last).
+  struct Duplicate {
+    std::string pointer;
+    int line;
+  };
+  const std::vector<Duplicate>& duplicates() const { return duplicates_; }
 
  private:
   std::map<std::string, int> lines_;
+  int depth_ = 0, depth_line_ = 0;
+  std::vector<Duplicate> duplicates_;
 };
 
 std::string escape_pointer_token(const std::string& token);

@@ -21,6 +21,7 @@ using detail::escape_pointer_token;
 
 constexpr std::size_t kMaxBlocks = 1'000'000;
 constexpr std::size_t kMaxFileBytes = 256u << 20;  // 256 MiB
+constexpr int kMaxDepth = 100;                     // nesting of arrays and objects
 
 bool is_alpha(char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '_'; }
 bool is_digit(char c) { return c >= '0' && c <= '9'; }
@@ -92,6 +93,15 @@ class Loader {
                                     std::to_string(kMaxFileBytes >> 20) + " MiB");
       diags_.throw_if_any();
     }
+    // Scanned before parsing: nesting beyond any diagram's need is refused before the
+    // recursive steps below (parameter resolution, copies) could exhaust the stack.
+    lines_ = detail::JsonLines(text_, 5);
+    if (lines_.depth() > kMaxDepth) {
+      diags_.add("json.too_deep", "", source_ + " nests arrays and objects " + std::to_string(lines_.depth()) +
+                                          " levels deep; diagrams are limited to " + std::to_string(kMaxDepth),
+                 lines_.depth_line());
+      diags_.throw_if_any();
+    }
     try {
       doc = json::parse(text_);
     } catch (const json::out_of_range& e) {
@@ -125,7 +135,10 @@ class Loader {
       diags_.add("json.parse", "", source_ + " is not valid JSON: " + printable, line);
       diags_.throw_if_any();
     }
-    lines_ = detail::JsonLines(text_, 5);
+    for (const auto& d : lines_.duplicates())
+      diags_.add("json.duplicate_key", d.pointer,
+                 "this key appears twice in the same object; only one may be given (JSON readers differ on which wins)",
+                 d.line);
 
     if (!doc.is_object()) {
       add("diagram.type", "", "a diagram file must hold a JSON object, got " + type_name(doc));

@@ -153,3 +153,66 @@ TEST_F(Cli, ValidateBlocksAndGraph) {
 
 }  // namespace
 }  // namespace blockflow::testing
+
+namespace blockflow::testing {
+namespace {
+
+// SIGTERM in the middle of a long run: exit 3, every scope's CSV holds complete rows up to the
+// last finished step, and the summary says the run did not complete.
+TEST(CliSignals, SigtermKeepsEveryFinishedRow) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "blockflow_cli_sigterm";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path diagram = dir / "long.json";
+  std::ofstream(diagram) << R"({"blockflow": 1, "name": "long",
+    "simulation": {"t_end": 1e7, "solver": "rk4", "max_step": 0.001},
+    "blocks": [{"id": "v", "type": "sine", "params": {"amplitude": 20}},
+               {"id": "hold", "type": "zero_order_hold", "params": {"period": 0.01}},
+               {"id": "motor", "type": "dc_motor"},
+               {"id": "log", "type": "scope", "params": {"period": 0.01}}],
+    "connections": [{"from": "v.y", "to": "hold.u"}, {"from": "hold.y", "to": "motor.voltage"},
+                    {"from": "motor.theta", "to": "log.u1"}, {"from": "motor.omega", "to": "log.u2"}]})";
+  const std::string cmd = "sh -c '" + std::string(BLOCKFLOW_CLI) + " run " + diagram.string() + " --out " + (dir / "out").string() +
+                          " >" + (dir / "log.txt").string() + " 2>&1 & pid=$!; sleep 1; kill -TERM $pid; wait $pid; echo $?'";
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  char buf[64] = {0};
+  ASSERT_NE(fgets(buf, sizeof buf, p), nullptr);
+  pclose(p);
+  EXPECT_EQ(std::atoi(buf), 3);
+  std::ifstream log(dir / "log.txt");
+  std::stringstream ls;
+  ls << log.rdbuf();
+  EXPECT_NE(ls.str().find("interrupted at t = "), std::string::npos) << ls.str();
+
+  std::ifstream csv(dir / "out" / "log.csv");
+  ASSERT_TRUE(csv.good()) << "no log.csv after SIGTERM";
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line, "t,motor.theta,motor.omega");
+  long rows = 0;
+  double last_t = -1;
+  while (std::getline(csv, line)) {
+    // every row complete: three numbers, times increasing by 0.01
+    std::stringstream ss(line);
+    std::string a, b, c;
+    ASSERT_TRUE(std::getline(ss, a, ',') && std::getline(ss, b, ',') && std::getline(ss, c)) << line;
+    const double t = std::stod(a);
+    std::stod(b);
+    std::stod(c);
+    if (rows > 0) EXPECT_NEAR(t - last_t, 0.01, 1e-9);
+    last_t = t;
+    ++rows;
+  }
+  EXPECT_GT(rows, 100);  // a second of a 500 000 steps/s engine
+  std::ifstream sj(dir / "out" / "summary.json");
+  auto summary = nlohmann::json::parse(sj);
+  EXPECT_FALSE(summary["completed"].get<bool>());
+  EXPECT_NEAR(summary["t_reached"].get<double>(), last_t, 0.0100001);
+  EXPECT_FALSE(fs::exists(dir / "out" / "log.csv.tmp"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace blockflow::testing

@@ -33,6 +33,7 @@ namespace blockflow {
 
 inline constexpr int kInheritWidth = -1;  // port width taken from the connected signal
 inline constexpr int kMaxPortsPerBlock = 10'000;  // inputs, and outputs, of one block
+inline constexpr int kMaxPortWidth = 1'000'000;    // values carried by one port
 
 using Vector = Eigen::Map<Eigen::VectorXd>;
 using ConstVector = Eigen::Map<const Eigen::VectorXd>;
