@@ -49,6 +49,7 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
   built_ = true;
   Diagnostics& diags = diags_;
   auto d = std::unique_ptr<Diagram>(new Diagram());
+  d->keep_alive_ = std::move(keep_alive_);
   d->name_ = name_;
 
   // ---- blocks and ids ----
@@ -527,6 +528,7 @@ std::unique_ptr<Diagram> build_diagram(const DiagramSpec& spec, const Registry& 
   diags.append(spec.deferred);
   DiagramBuilder builder;
   builder.set_name(spec.name);
+  for (const auto& h : registry.kept_alive()) builder.keep_alive(h);
   for (const auto& bs : spec.blocks) {
     BlockConfig config;
     config.id = bs.id;

@@ -48,6 +48,19 @@ void Registry::add(BlockTypeInfo info) {
   types_.emplace(std::move(name), std::move(info));
 }
 
+void Registry::merge_from(Registry& other) {
+  // Check every name first, so that a refused plugin leaves nothing half-registered.
+  for (const auto& [name, info] : other.types_) {
+    auto it = types_.find(name);
+    if (it != types_.end())
+      throw DiagramError("registry.duplicate", "",
+                         "block type '" + name + "' is registered twice: by " + it->second.owner + " and by " + info.owner);
+  }
+  types_.merge(other.types_);  // moves the nodes; no name is left behind (none clashed)
+  for (auto& h : other.keep_alive_) keep_alive_.push_back(std::move(h));
+  other.keep_alive_.clear();
+}
+
 const BlockTypeInfo* Registry::find(const std::string& type) const {
   auto it = types_.find(type);
   return it == types_.end() ? nullptr : &it->second;

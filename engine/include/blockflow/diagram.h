@@ -58,6 +58,9 @@ class Diagram {
  private:
   friend class DiagramBuilder;
   Diagram() = default;
+  // Declared first, so destroyed last: the plugin libraries whose code the blocks run (their
+  // vtables, their destructors) stay loaded until every block is gone.
+  std::vector<std::shared_ptr<void>> keep_alive_;
   std::string name_;
   std::vector<std::unique_ptr<Block>> blocks_;
   std::vector<BlockLayout> layouts_;

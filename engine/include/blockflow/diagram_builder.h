@@ -31,6 +31,9 @@ class DiagramBuilder {
   // A block that could not be made (its problem is already reported): connections to or from
   // it are skipped rather than reported as unknown.
   void ignore_block(std::string id) { ignored_.insert(std::move(id)); }
+  // Something the built Diagram must hold until its blocks are destroyed (a plugin library
+  // handle from Registry::kept_alive).
+  void keep_alive(std::shared_ptr<void> handle) { keep_alive_.push_back(std::move(handle)); }
   std::unique_ptr<Diagram> build();  // single use; throws DiagramError
 
  private:
@@ -48,6 +51,7 @@ class DiagramBuilder {
   std::vector<Edge> edges_;
   Diagnostics diags_;
   std::set<std::string> ignored_;
+  std::vector<std::shared_ptr<void>> keep_alive_;
   bool built_ = false;
 };
 

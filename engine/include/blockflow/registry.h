@@ -83,9 +83,18 @@ class Registry {
   std::unique_ptr<Block> create(const std::string& type, BlockConfig config, const nlohmann::json& raw_params,
                                 const std::string& block_pointer, Diagnostics& diags) const;
 
+  // Moves every type of `other` (a plugin's scratch registry) into this one, all or nothing:
+  // when any of its names is taken here, throws DiagramError("registry.duplicate") naming both
+  // owners and changes nothing. Each type keeps the owner recorded when it was added.
+  void merge_from(Registry& other);
+  bool empty() const { return types_.empty(); }
+
   // Opaque things that must outlive every block made from this registry (plugin library
-  // handles). Released in reverse order, after the types.
+  // handles). Released in reverse order, after the types. build_diagram also hands them to
+  // each Diagram it builds, so a Diagram keeps its blocks' code loaded even if it outlives
+  // the Registry.
   void keep_alive(std::shared_ptr<void> handle) { keep_alive_.push_back(std::move(handle)); }
+  const std::vector<std::shared_ptr<void>>& kept_alive() const { return keep_alive_; }
 
   ~Registry();
 
