@@ -19,17 +19,27 @@ find_package(CLI11 REQUIRED)
 # -Wno-restrict: GCC 12 false positive on std::string concatenation at -O2 (GCC bug 105329)
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-restrict)
 
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
 # ---- engine: knows blocks, diagrams, solvers; nothing about any application ----
+# blockflow/version.h is generated so that installed headers carry the version themselves.
+configure_file(engine/include/blockflow/version.h.in
+               ${CMAKE_CURRENT_BINARY_DIR}/generated/include/blockflow/version.h @ONLY)
 file(GLOB BLOCKFLOW_ENGINE_SOURCES CONFIGURE_DEPENDS engine/src/*.cpp engine/src/solvers/*.cpp)
 add_library(blockflow_engine SHARED ${BLOCKFLOW_ENGINE_SOURCES})
 add_library(blockflow::engine ALIAS blockflow_engine)
 target_include_directories(blockflow_engine PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/engine/include>
-  $<INSTALL_INTERFACE:include>)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# The public headers use C++20 (<span>); consumers of the installed package inherit it.
+target_compile_features(blockflow_engine PUBLIC cxx_std_20)
 target_link_libraries(blockflow_engine PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-                                        PRIVATE spdlog::spdlog)
-target_compile_definitions(blockflow_engine PUBLIC BLOCKFLOW_VERSION="${PROJECT_VERSION}")
-set_target_properties(blockflow_engine PROPERTIES OUTPUT_NAME blockflow VERSION ${PROJECT_VERSION})
+                                        PRIVATE spdlog::spdlog ${CMAKE_DL_LIBS})
+# EXPORT_NAME: the installed package spells the target blockflow::engine, like the alias here.
+set_target_properties(blockflow_engine PROPERTIES OUTPUT_NAME blockflow VERSION ${PROJECT_VERSION}
+                                                  EXPORT_NAME engine)
 
 # ---- built-in blocks: registered through the same call a plugin uses ----
 file(GLOB_RECURSE BLOCKFLOW_BLOCK_SOURCES CONFIGURE_DEPENDS blocks/*.cpp)
@@ -42,6 +52,34 @@ target_link_libraries(blockflow_blocks PUBLIC blockflow_engine)
 file(GLOB BLOCKFLOW_CLI_SOURCES CONFIGURE_DEPENDS tools/blockflow/*.cpp)
 add_executable(blockflow ${BLOCKFLOW_CLI_SOURCES})
 target_link_libraries(blockflow PRIVATE blockflow_blocks blockflow_engine CLI11::CLI11 spdlog::spdlog)
+# The installed CLI finds the installed libblockflow relative to itself, wherever P is.
+file(RELATIVE_PATH BLOCKFLOW_BIN_TO_LIB ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR})
+set_target_properties(blockflow PROPERTIES INSTALL_RPATH "$ORIGIN/${BLOCKFLOW_BIN_TO_LIB}")
+
+# ---- plugins: blockflow_add_plugin(), also used by the test tree's plugins ----
+include(cmake/blockflowPlugin.cmake)
+
+# ---- install: headers, libblockflow, the CLI, and a CMake package (find_package(blockflow)) ----
+set(BLOCKFLOW_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/blockflow)
+install(TARGETS blockflow_engine EXPORT blockflowTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS blockflow RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY engine/include/blockflow DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/include/blockflow/version.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/blockflow)
+install(EXPORT blockflowTargets NAMESPACE blockflow:: DESTINATION ${BLOCKFLOW_CMAKE_DIR})
+configure_package_config_file(cmake/blockflowConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/blockflowConfig.cmake
+  INSTALL_DESTINATION ${BLOCKFLOW_CMAKE_DIR} PATH_VARS CMAKE_INSTALL_BINDIR)
+# A plugin is checked against the exact engine version at load time (the build fingerprint);
+# SameMinorVersion only decides which installed blockflow find_package accepts.
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/blockflowConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/blockflowConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/blockflowConfigVersion.cmake
+              cmake/blockflowPlugin.cmake
+        DESTINATION ${BLOCKFLOW_CMAKE_DIR})
 
 if(BLOCKFLOW_BUILD_TESTS)
   enable_testing()

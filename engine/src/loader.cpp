@@ -118,8 +118,8 @@ class Loader {
     apply_overrides(doc, options);
     diags_.throw_if_any();
 
-    static const std::vector<std::string> top_keys = {"$schema",    "blockflow",   "name",    "description", "parameters",
-                                                      "simulation", "blocks",      "connections", "ui"};
+    static const std::vector<std::string> top_keys = {"$schema",    "blockflow", "name",        "description", "parameters",
+                                                      "simulation", "blocks",    "connections", "plugins",     "ui"};
     check_keys(doc, "", top_keys, "the diagram");
 
     // --- version ---
@@ -167,6 +167,25 @@ class Loader {
             add("diagram.parameter", ptr, "a diagram parameter cannot refer to another (" + value.get<std::string>() + ")");
         }
         spec.parameters = p;
+      }
+    }
+
+    // --- plugins: read here, loaded by the caller (the registry must have them before building) ---
+    if (doc.contains("plugins")) {
+      const json& ps = doc["plugins"];
+      if (!ps.is_array()) {
+        add("diagram.type", "/plugins", "expected an array of plugin library paths, got " + type_name(ps));
+      } else {
+        for (std::size_t i = 0; i < ps.size(); ++i) {
+          const std::string ptr = "/plugins/" + std::to_string(i);
+          if (!ps[i].is_string() || ps[i].get<std::string>().empty()) {
+            add("diagram.type", ptr,
+                "expected a plugin library: a path (\"build/libmyblocks.so\", relative to the diagram's folder) or a "
+                "file name looked up in BLOCKFLOW_PLUGIN_PATH, got " + (ps[i].is_string() ? std::string("\"\"") : type_name(ps[i])));
+            continue;
+          }
+          spec.plugins.push_back({ps[i].get<std::string>(), {}, ptr, lines_.line(ptr)});
+        }
       }
     }
 
@@ -461,6 +480,9 @@ DiagramSpec load_diagram_file(const std::filesystem::path& path, const LoadOptio
   os << in.rdbuf();
   DiagramSpec spec = parse_diagram(os.str(), path.string(), options);
   spec.source = path;
+  // Relative plugin paths are relative to the diagram's folder, wherever blockflow is run from.
+  const std::filesystem::path folder = std::filesystem::absolute(path, ec).parent_path();
+  for (auto& p : spec.plugins) p.base = folder;
   return spec;
 }
 

@@ -44,6 +44,15 @@ struct ConnectionSpec {
   int line = 0;
 };
 
+// One plugin library to load (docs/plugins.md#where-blockflow-looks): a path (it has a '/'),
+// relative to `base`, or a file name looked up in the folders of BLOCKFLOW_PLUGIN_PATH.
+struct PluginRef {
+  std::string name;             // as written
+  std::filesystem::path base;   // folder relative paths start from (the diagram's); empty: cwd
+  std::string pointer;          // where it was asked for, for messages: "/plugins/0", "--plugin"
+  int line = 0;
+};
+
 struct DiagramSpec {
   int version = kDiagramFormatVersion;
   std::string name;
@@ -52,6 +61,7 @@ struct DiagramSpec {
   SimulationSettings simulation;
   std::vector<BlockSpec> blocks;
   std::vector<ConnectionSpec> connections;
+  std::vector<PluginRef> plugins;    // the "plugins" list; the caller loads them before building
   std::filesystem::path source;      // the file, when read from one
   nlohmann::json document;           // the whole (overridden) document, for tools
   std::function<int(const std::string&)> line_of;  // JSON pointer -> line in the file (0: unknown)
