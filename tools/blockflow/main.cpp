@@ -3,6 +3,8 @@
 //   blockflow validate D [--set ...]
 //   blockflow blocks [TYPE]
 //   blockflow graph D
+//   blockflow plugins [PATH...]
+// run, validate, blocks and graph take --plugin PATH (repeatable) to load plugin libraries.
 // Exit codes: 0 success; 2 invalid diagram or usage; 3 failure during the run.
 #include <unistd.h>
 
@@ -21,8 +23,11 @@
 #include "blockflow/diagram_builder.h"
 #include "blockflow/errors.h"
 #include "blockflow/observer.h"
+#include "blockflow/plugin_api.h"
+#include "blockflow/plugin_loader.h"
 #include "blockflow/registry.h"
 #include "blockflow/simulator.h"
+#include "blockflow/version.h"
 
 namespace bf = blockflow;
 
@@ -46,6 +51,7 @@ struct Common {
   std::string diagram;
   std::vector<std::string> sets;
   std::optional<double> t_end;
+  std::vector<std::string> plugins;  // --plugin
 };
 
 bf::LoadOptions load_options(const Common& c) {
@@ -55,6 +61,41 @@ bf::LoadOptions load_options(const Common& c) {
   o.defer_errors = true;  // report every problem of the file at once
   return o;
 }
+
+// The built-in block types plus plugins. Not movable: the loader holds the registry.
+struct Blocks {
+  bf::Registry registry;
+  bf::PluginLoader loader{registry};
+  bf::Diagnostics problems;  // plugins that failed to load
+
+  explicit Blocks(const std::vector<std::string>& plugin_options, const char* where = "--plugin") {
+    bf::register_builtin_blocks(registry);
+    for (const auto& p : plugin_options) loader.load({p, {}, where, 0}, problems);
+  }
+};
+
+// --plugin libraries, then the diagram file, then its "plugins", then the build: every
+// problem of all four is reported together, like every problem of a file is.
+std::unique_ptr<bf::Diagram> load_and_build(const Common& c, Blocks& b, bf::DiagramSpec& spec) {
+  bf::Diagnostics all = b.problems;
+  try {
+    spec = bf::load_diagram_file(c.diagram, load_options(c));
+  } catch (const bf::DiagramError& e) {
+    all.append(e.diagnostics());
+    all.throw_if_any();
+  }
+  for (const auto& p : spec.plugins) b.loader.load(p, all);
+  try {
+    auto diagram = bf::build_diagram(spec, b.registry);
+    all.throw_if_any();
+    return diagram;
+  } catch (const bf::DiagramError& e) {
+    all.append(e.diagnostics());
+    all.throw_if_any();
+  }
+  return nullptr;  // not reached
+}
+
 
 void write_file_atomically(const std::filesystem::path& path, const std::string& text) {
   const auto tmp = std::filesystem::path(path.string() + ".tmp");
@@ -76,13 +117,11 @@ std::string seconds_text(double s) {
 }
 
 int cmd_run(const Common& c, const std::string& out_opt, bool quiet) {
-  bf::Registry registry;
-  bf::register_builtin_blocks(registry);
+  Blocks blocks(c.plugins);
   bf::DiagramSpec spec;
   std::unique_ptr<bf::Diagram> diagram;
   try {
-    spec = bf::load_diagram_file(c.diagram, load_options(c));
-    diagram = bf::build_diagram(spec, registry);
+    diagram = load_and_build(c, blocks, spec);
   } catch (const bf::DiagramError& e) {
     print_diagnostics(e, c.diagram);
     return kExitInvalid;
@@ -191,11 +230,10 @@ int cmd_run(const Common& c, const std::string& out_opt, bool quiet) {
 }
 
 int cmd_validate(const Common& c) {
-  bf::Registry registry;
-  bf::register_builtin_blocks(registry);
+  Blocks blocks(c.plugins);
   try {
-    auto spec = bf::load_diagram_file(c.diagram, load_options(c));
-    auto diagram = bf::build_diagram(spec, registry);
+    bf::DiagramSpec spec;
+    auto diagram = load_and_build(c, blocks, spec);
     bf::Simulator sim(*diagram, spec.simulation);  // checks the simulation settings too
     std::string rates;
     for (const auto& r : diagram->rates()) rates += (rates.empty() ? "" : ", ") + seconds_text(r.period) + " s";
@@ -252,9 +290,13 @@ void print_markdown(const bf::Registry& registry) {
   }
 }
 
-int cmd_blocks(const std::string& type, bool markdown) {
-  bf::Registry registry;
-  bf::register_builtin_blocks(registry);
+int cmd_blocks(const std::string& type, bool markdown, const std::vector<std::string>& plugins) {
+  Blocks blocks(plugins);
+  if (!blocks.problems.empty()) {
+    print_diagnostics(bf::DiagramError(blocks.problems.list()), "");
+    return kExitInvalid;
+  }
+  const bf::Registry& registry = blocks.registry;
   if (markdown) {
     print_markdown(registry);
     return kExitOk;
@@ -262,7 +304,8 @@ int cmd_blocks(const std::string& type, bool markdown) {
   if (type.empty()) {
     for (const auto* info : registry.types()) {
       std::string first = info->doc.substr(0, std::min(info->doc.find(". "), info->doc.find('\n')));
-      std::printf("%-18s %-11s %s\n", info->type.c_str(), info->category.c_str(), first.c_str());
+      std::string from = info->owner == "builtin" ? "" : "  [" + info->owner + "]";
+      std::printf("%-18s %-11s %s%s\n", info->type.c_str(), info->category.c_str(), first.c_str(), from.c_str());
     }
     return kExitOk;
   }
@@ -301,11 +344,10 @@ std::string dot_escape(const std::string& s) {
 }
 
 int cmd_graph(const Common& c) {
-  bf::Registry registry;
-  bf::register_builtin_blocks(registry);
+  Blocks blocks(c.plugins);
   try {
-    auto spec = bf::load_diagram_file(c.diagram, load_options(c));
-    auto d = bf::build_diagram(spec, registry);
+    bf::DiagramSpec spec;
+    auto d = load_and_build(c, blocks, spec);
     std::printf("digraph \"%s\" {\n  rankdir=LR;\n  node [shape=box, fontname=\"Helvetica\"];\n", dot_escape(spec.name).c_str());
     for (int b = 0; b < d->num_blocks(); ++b) {
       const auto& blk = d->block(b);
@@ -327,6 +369,52 @@ int cmd_graph(const Common& c) {
   }
 }
 
+// Without paths: every *.so in the BLOCKFLOW_PLUGIN_PATH folders, so that one can see what
+// the names without a '/' would load. Each library is loaded on its own; a failure is reported
+// and the next one is tried.
+int cmd_plugins(const std::vector<std::string>& paths) {
+  bf::Registry registry;
+  bf::register_builtin_blocks(registry);
+  bf::PluginLoader loader(registry);
+  std::printf("blockflow %s, plugin API %u, built with %s\n", BLOCKFLOW_VERSION, BLOCKFLOW_PLUGIN_API_VERSION,
+              bf::engine_build_fingerprint());
+  std::vector<std::string> libs = paths;
+  if (libs.empty()) {
+    if (loader.search_path().empty()) {
+      std::printf("BLOCKFLOW_PLUGIN_PATH is not set; give plugin libraries as arguments: blockflow plugins PATH...\n");
+      return kExitOk;
+    }
+    for (const auto& dir : loader.search_path()) {
+      std::error_code ec;
+      std::vector<std::string> found;
+      for (const auto& e : std::filesystem::directory_iterator(dir, ec))
+        if (e.path().extension() == ".so") found.push_back((e.path().is_absolute() ? e.path() : std::filesystem::absolute(e.path())).string());
+      std::sort(found.begin(), found.end());
+      libs.insert(libs.end(), found.begin(), found.end());
+    }
+    if (libs.empty()) std::printf("no .so files in BLOCKFLOW_PLUGIN_PATH (%s)\n", std::getenv("BLOCKFLOW_PLUGIN_PATH"));
+  }
+  bf::Diagnostics problems;
+  std::size_t shown = 0;
+  for (const auto& lib : libs) {
+    loader.load({lib, {}, "(command line)", 0}, problems);
+    for (; shown < loader.loaded().size(); ++shown) {
+      const auto& p = loader.loaded()[shown];
+      std::printf("%s %s  %s\n", p.name.c_str(), p.version.c_str(), p.library.string().c_str());
+      if (p.types.empty()) std::printf("  (no block types)\n");
+      for (const auto& t : p.types) {
+        const auto* info = registry.find(t);
+        std::printf("  %-18s %s\n", t.c_str(), info->category.c_str());
+      }
+    }
+  }
+  if (!problems.empty()) {
+    print_diagnostics(bf::DiagramError(problems.list()), "blockflow plugins");
+    return kExitInvalid;
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -342,6 +430,10 @@ int main(int argc, char** argv) {
     sub->add_option("--set", c.sets, "override a parameter: NAME=VALUE (diagram parameter), BLOCK.PARAM=VALUE, or simulation.KEY=VALUE")
         ->take_all();
     sub->add_option("--t-end", c.t_end, "override simulation.t_end (s)");
+    // allow_extra_args(false): one library per --plugin, so `run --plugin x.so d.json` keeps d.json as the diagram
+    sub->add_option("--plugin", c.plugins, "load a plugin library (a path, or a file name in BLOCKFLOW_PLUGIN_PATH); repeatable")
+        ->take_all()
+        ->allow_extra_args(false);
   };
   auto* run = app.add_subcommand("run", "run a diagram; writes one CSV per scope and summary.json");
   add_common(run, run_c);
@@ -354,6 +446,13 @@ int main(int argc, char** argv) {
   blocks->add_option("type", type, "block type");
   bool markdown = false;
   blocks->add_flag("--markdown", markdown, "print the whole block reference as Markdown (docs/blocks.md)");
+  std::vector<std::string> blocks_plugins;
+  blocks->add_option("--plugin", blocks_plugins, "load a plugin library (a path, or a file name in BLOCKFLOW_PLUGIN_PATH); repeatable")
+      ->take_all()
+      ->allow_extra_args(false);
+  std::vector<std::string> plugin_paths;
+  auto* plugins = app.add_subcommand("plugins", "load plugin libraries and list their block types, or why they failed");
+  plugins->add_option("paths", plugin_paths, "plugin libraries (default: every .so in the BLOCKFLOW_PLUGIN_PATH folders)");
   auto* graph = app.add_subcommand("graph", "print the diagram as Graphviz DOT");
   add_common(graph, graph_c);
 
@@ -378,7 +477,8 @@ int main(int argc, char** argv) {
   try {
     if (*run) return cmd_run(run_c, out, quiet);
     if (*validate) return cmd_validate(val_c);
-    if (*blocks) return cmd_blocks(type, markdown);
+    if (*blocks) return cmd_blocks(type, markdown, blocks_plugins);
+    if (*plugins) return cmd_plugins(plugin_paths);
     if (*graph) return cmd_graph(graph_c);
   } catch (const bf::DiagramError& e) {
     print_diagnostics(e, "");
