@@ -85,15 +85,14 @@ std::unique_ptr<bf::Diagram> load_and_build(const Common& c, Blocks& b, bf::Diag
     all.throw_if_any();
   }
   for (const auto& p : spec.plugins) b.loader.load(p, all);
+  std::unique_ptr<bf::Diagram> diagram;
   try {
-    auto diagram = bf::build_diagram(spec, b.registry);
-    all.throw_if_any();
-    return diagram;
+    diagram = bf::build_diagram(spec, b.registry);
   } catch (const bf::DiagramError& e) {
     all.append(e.diagnostics());
-    all.throw_if_any();
   }
-  return nullptr;  // not reached
+  all.throw_if_any();
+  return diagram;
 }
 
 
@@ -409,6 +408,7 @@ int cmd_plugins(const std::vector<std::string>& paths) {
     }
   }
   if (!problems.empty()) {
+    std::fflush(stdout);  // what loaded, then what did not, also when both go to one pipe
     print_diagnostics(bf::DiagramError(problems.list()), "blockflow plugins");
     return kExitInvalid;
   }
