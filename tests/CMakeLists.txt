@@ -1,6 +1,8 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+add_subdirectory(plugins)  # sets BLOCKFLOW_TEST_PLUGIN_DIR, BLOCKFLOW_TEST_PLUGINS
+
 # One executable for the unit and engine tests keeps link time low on small CI machines;
 # ctest still lists every test case separately.
 file(GLOB BLOCKFLOW_TEST_SOURCES CONFIGURE_DEPENDS unit/*.cpp engine/*.cpp support/*.cpp)
@@ -10,9 +12,20 @@ target_link_libraries(blockflow_tests PRIVATE blockflow_blocks blockflow_engine 
 target_compile_definitions(blockflow_tests PRIVATE
   BLOCKFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   BLOCKFLOW_CLI="$<TARGET_FILE:blockflow>")
-add_dependencies(blockflow_tests blockflow)
+# Only the plugin tests need to know where the test plugins are (a target-wide definition would
+# recompile every test file when it changes).
+set_source_files_properties(engine/plugin_test.cpp PROPERTIES
+  COMPILE_DEFINITIONS BLOCKFLOW_TEST_PLUGIN_DIR="${BLOCKFLOW_TEST_PLUGIN_DIR}")
+add_dependencies(blockflow_tests blockflow ${BLOCKFLOW_TEST_PLUGINS})
 gtest_discover_tests(blockflow_tests DISCOVERY_TIMEOUT 60)
 
 # docs/blocks.md is generated from the registry; it must match what the code declares.
 add_test(NAME docs.blocks_reference_is_current
          COMMAND sh -c "$<TARGET_FILE:blockflow> blocks --markdown | diff -u ${PROJECT_SOURCE_DIR}/docs/blocks.md - && echo 'docs/blocks.md is current'")
+
+# The whole out-of-tree path: install into a temporary prefix, build examples/plugin/ against
+# it as its own CMake project, run its diagram with the installed CLI, check the numbers.
+add_test(NAME plugin.install_build_and_run_example
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/plugin_install_test.sh ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(plugin.install_build_and_run_example PROPERTIES TIMEOUT 300)

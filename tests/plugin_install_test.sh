@@ -1,0 +1,85 @@
+#!/bin/sh
+# plugin_install_test.sh CMAKE BUILD_DIR SOURCE_DIR
+# Installs the built blockflow into a temporary prefix, builds examples/plugin/ against that
+# prefix only (a separate CMake project, as a user would), runs its diagram with the installed
+# CLI and compares the friction wheel's outputs with the closed-form answer.
+set -eu
+cmake=$1 build=$(cd "$2" && pwd) src=$(cd "$3" && pwd)
+work=$(mktemp -d "${TMPDIR:-/tmp}/blockflow_install_test.XXXXXX")
+trap 'rm -rf "$work"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# The prefix is where docs/plugins.md installs to, $HOME/opt/blockflow, with HOME=$work, so that
+# the guide's commands run below exactly as written.
+export HOME="$work"
+prefix="$HOME/opt/blockflow"
+"$cmake" --install "$build" --prefix "$prefix" >"$work/install.log" 2>&1 || { cat "$work/install.log"; fail "install"; }
+for f in bin/blockflow include/blockflow/plugin_api.h include/blockflow/version.h \
+         lib/cmake/blockflow/blockflowConfig.cmake lib/cmake/blockflow/blockflowConfigVersion.cmake; do
+  [ -e "$prefix/$f" ] || fail "not installed: $f"
+done
+# The installed CLI must use the installed libblockflow (RPATH), not the build tree's.
+ldd "$prefix/bin/blockflow" | grep -q "libblockflow[^ ]* => $prefix/" ||
+  { ldd "$prefix/bin/blockflow"; fail "installed blockflow does not load the libblockflow under $prefix"; }
+
+# A copy of the example, so that its build/ lands where its diagram says ("build/libmechanics.so").
+cp -R "$src/examples/plugin" "$work/example"
+rm -rf "$work/example/build"
+"$cmake" -S "$work/example" -B "$work/example/build" -DCMAKE_BUILD_TYPE=Release \
+  -DCMAKE_PREFIX_PATH="$prefix" >"$work/configure.log" 2>&1 || { cat "$work/configure.log"; fail "configure example"; }
+"$cmake" --build "$work/example/build" >"$work/build.log" 2>&1 || { cat "$work/build.log"; fail "build example"; }
+
+# Run from another folder: the diagram's plugin path is relative to the diagram, not to here.
+cd "$work"
+"$prefix/bin/blockflow" run example/wheel.json --out "$work/out" -q || fail "run"
+csv="$work/out/log.csv"
+[ "$(head -n 1 "$csv")" = "t,u,omega,theta,friction" ] || fail "header: $(head -n 1 "$csv")"
+
+# Closed form (derived in wheel.json's description): J = 0.01, b = 0.1, tau_c = 0.5; before
+# t = 1 the 0.3 N m is held by static friction; from t = 1, s = t - 1, A = 15, T = 0.1:
+#   omega = A (1 - e^(-s/T)), theta = A (s - T (1 - e^(-s/T))), friction = 0.5 + 0.1 omega
+# e.g. t = 1.1: omega = 9.4818083, theta = 0.5518192, friction = 1.4481808
+#      t = 1.9: omega = 14.9981491, theta = 12.0001851, friction = 1.9998149
+awk -F, 'NR > 1 {
+  t = $1 + 0; s = t - 1
+  if (t < 1 - 1e-9) { u = 0.3; w = 0; th = 0; f = 0.3 }
+  else { u = 2; w = 15 * (1 - exp(-s / 0.1)); th = 15 * (s - 0.1 * (1 - exp(-s / 0.1))); f = 0.5 + 0.1 * w }
+  d = 0
+  if ((x = $2 - u) * x > 1e-18) d = 1
+  if ((x = $3 - w) * x > 1e-12) d = 1
+  if ((x = $4 - th) * x > 1e-12) d = 1
+  if ((x = $5 - f) * x > 1e-12) d = 1
+  if (d) { printf "t = %s: got u %s omega %s theta %s friction %s; expected %.9g %.9g %.9g %.9g\n", $1, $2, $3, $4, $5, u, w, th, f; bad = 1 }
+  rows++
+}
+END { if (rows != 20) { printf "expected 20 rows (t = 0, 0.1, ..., 1.9), got %d\n", rows; bad = 1 } exit bad }' "$csv" ||
+  fail "the friction wheel does not follow the closed form"
+
+# docs/plugins.md, "Write your first block", steps 1-4, word for word in an empty folder: every
+# ```sh block in order (one shell, so `cd` carries over); the last one is expected to fail with
+# the error block the guide shows, and the run must write the CSV the guide shows.
+doc="$src/docs/plugins.md"
+mkdir "$work/guide"
+awk -v dir="$work" '/^### 1\./ { on = 1 } /^## Where blockflow looks/ { on = 0 }
+  on && /^```sh$/ { inb = 1; n++; next } inb && /^```$/ { inb = 0; next }
+  inb { print > (dir "/block" n ".sh") }
+  END { print n > (dir "/blocks") }' "$doc"
+n=$(cat "$work/blocks")
+[ "$n" -ge 4 ] || fail "docs/plugins.md: expected at least 4 sh blocks in steps 1-4, found $n"
+: >"$work/guide.sh"
+i=1
+while [ "$i" -lt "$n" ]; do cat "$work/block$i.sh" >>"$work/guide.sh"; i=$((i + 1)); done
+echo "sh '$work/block$n.sh' >'$work/last.out' 2>&1 && exit 1; true" >>"$work/guide.sh"
+(cd "$work/guide" && PATH="$prefix/bin:$PATH" sh -e "$work/guide.sh") >"$work/guide.log" 2>&1 ||
+  { cat "$work/guide.log"; fail "docs/plugins.md steps 1-4 do not run as written"; }
+# the documented outputs: the ``` block that starts with "t,u,y" and the one with "error[param.value]"
+awk '/^```$/ { if (inb) { inb = 0; exit } } inb { print } /^t,u,y$/ && prev == "```" { inb = 1; print } { prev = $0 }' "$doc" >"$work/doc.csv"
+[ -s "$work/doc.csv" ] || fail "docs/plugins.md: no CSV block starting with t,u,y"
+cmp -s "$work/doc.csv" "$work/guide/myblocks/out/dz/log.csv" ||
+  { diff "$work/doc.csv" "$work/guide/myblocks/out/dz/log.csv"; fail "docs/plugins.md: the CSV differs from the run's"; }
+awk '/^```$/ { if (inb) { inb = 0; exit } } inb { print } /^error\[param.value\]/ && prev == "```" { inb = 1; print } { prev = $0 }' "$doc" >"$work/doc.err"
+[ -s "$work/doc.err" ] || fail "docs/plugins.md: no error block"
+cmp -s "$work/doc.err" "$work/last.out" || { diff "$work/doc.err" "$work/last.out"; fail "docs/plugins.md: the error output differs"; }
+
+echo "docs/plugins.md steps 1-4 ran as written; CSV and error output as documented"
+echo "installed, built examples/plugin against $prefix, ran wheel.json: 20 rows match the closed form"
