@@ -56,6 +56,7 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
   built_ = true;
   Diagnostics& diags = diags_;
   auto d = std::unique_ptr<Diagram>(new Diagram());
+  d->keep_alive_ = std::move(keep_alive_);
   d->name_ = name_;
 
   // ---- blocks and ids ----
@@ -569,6 +570,7 @@ std::unique_ptr<Diagram> build_diagram(const DiagramSpec& spec, const Registry& 
   builder.set_name(spec.name);
   std::unordered_map<std::string, std::vector<const ConnectionSpec*>> into;  // by destination block
   for (const auto& c : spec.connections) into[c.to.block].push_back(&c);
+  for (const auto& h : registry.kept_alive()) builder.keep_alive(h);
   for (const auto& bs : spec.blocks) {
     BlockConfig config;
     config.id = bs.id;

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "blockflow/diagram_builder.h"
+#include "blockflow/plugin_loader.h"
 #include "blockflow/regression.h"
 #include "blockflow/registry.h"
 #include "blockflow/simulator.h"
@@ -50,13 +51,20 @@ std::vector<fs::path> collect(const std::vector<std::string>& paths, std::string
   return out;
 }
 
-Outcome test_one(const fs::path& file, const Registry& registry, bool update) {
+Outcome test_one(const fs::path& file, bool update) {
   Outcome o;
   const std::string label = file.string();
   try {
     LoadOptions lo;
     lo.defer_errors = true;
     DiagramSpec spec = load_diagram_file(file, lo);
+    // Each diagram gets its own registry: the plugins it lists are its own.
+    Registry registry;
+    register_builtin_blocks(registry);
+    PluginLoader loader(registry);
+    Diagnostics plugin_problems;
+    for (const auto& p : spec.plugins) loader.load(p, plugin_problems);
+    plugin_problems.throw_if_any();
     auto diagram = build_diagram(spec, registry);
     TestConfig config = read_test_config(spec);
     Simulator sim(*diagram, spec.simulation);
@@ -188,12 +196,10 @@ int run_test_command(const TestOptions& options) {
     std::fprintf(stderr, "error[test.none] no diagram files (*.json) under %s\n", paths[0].c_str());
     return 2;
   }
-  Registry registry;
-  register_builtin_blocks(registry);
   std::vector<Outcome> outcomes(files.size());
   std::atomic<std::size_t> next{0};
   auto worker = [&] {
-    for (std::size_t i; (i = next.fetch_add(1)) < files.size();) outcomes[i] = test_one(files[i], registry, options.update);
+    for (std::size_t i; (i = next.fetch_add(1)) < files.size();) outcomes[i] = test_one(files[i], options.update);
   };
   std::vector<std::thread> pool;
   const int n = std::min<int>(options.jobs, static_cast<int>(files.size()));
