@@ -39,10 +39,9 @@ Pid::Step Pid::step(const BlockContext& ctx) const {
   double u = Kp_ * e + Ki_ * I + Kd_ * D;
   const bool high = upper_ && u > *upper_;
   const bool low = lower_ && u < *lower_;
-  if ((high && Ki_ * e > 0.0) || (low && Ki_ * e < 0.0)) {
-    I = s[0];  // clamping: do not integrate further into the limit
-    u = Kp_ * e + Ki_ * I + Kd_ * D;
-  }
+  // Clamping: the output is clipped, and the integral does not grow further into the limit.
+  // (The output is not recomputed from the held integral: that would settle below the limit.)
+  if ((high && Ki_ * e > 0.0) || (low && Ki_ * e < 0.0)) I = s[0];
   if (upper_) u = std::min(u, *upper_);
   if (lower_) u = std::max(u, *lower_);
   return {u, I, D};

@@ -186,3 +186,24 @@ TEST(Pid, RejectsBadParameters) {
 }
 
 }  // namespace
+
+namespace blockflow::testing {
+namespace {
+// Regression: Kp 1, Ki 1, Tm 0.1, upper 1.25, constant error 1. By hand: I = 0.1, u = 1.1;
+// I = 0.2, u = 1.2; then the candidate I = 0.3 gives 1.3 > 1.25, so u = 1.25 and I stays 0.2,
+// and so on: the output must sit at the limit, not at 1.2 below it (which recomputing u from
+// the held integral gave).
+TEST(Pid, ClampedOutputSitsAtTheLimit) {
+  auto r = run_json(R"({"blockflow": 1, "simulation": {"t_end": 0.6},
+    "blocks": [{"id": "e", "type": "constant", "params": {"value": 1}},
+               {"id": "pid", "type": "pid", "params": {"Kp": 1, "Ki": 1, "period": 0.1, "upper": 1.25, "error_input": true}},
+               {"id": "log", "type": "scope", "params": {"period": 0.1}}],
+    "connections": [{"from": "e.y", "to": "pid.error"}, {"from": "pid.u", "to": "log.u1"}]})");
+  const auto u = r.recorder.trace("log").column("pid.u");
+  ASSERT_EQ(u.size(), 6u);
+  EXPECT_NEAR(u[0], 1.1, 1e-15);
+  EXPECT_NEAR(u[1], 1.2, 1e-15);
+  for (std::size_t k = 2; k < u.size(); ++k) EXPECT_EQ(u[k], 1.25) << k;
+}
+}  // namespace
+}  // namespace blockflow::testing
