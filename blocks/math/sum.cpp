@@ -30,19 +30,7 @@ Sum::Sum(const BlockConfig& config) {
 }
 
 void Sum::resolve_widths(std::span<const int> input_widths) {
-  const int w = common_input_width(input_widths, /*allow_scalar_expansion=*/true);
-  if (w == kInheritWidth) return;
-  const int y = output_port(0).width;
-  if (y == kInheritWidth) {
-    set_output_width(0, w);
-  } else if (y != w) {
-    // y was fixed early (to break a width cycle) from the inputs known then; a wider input
-    // has arrived since, so the early guess cannot hold.
-    throw BlockError("output y was given width " + std::to_string(y) +
-                         " from the inputs known first, but the inputs now have width " + std::to_string(w) +
-                         "; give the loop an explicit width",
-                     "connect.width");
-  }
+  resolve_elementwise_widths(input_widths, /*scalar_expansion=*/true);
 }
 
 void Sum::output(const BlockContext& ctx) const {

@@ -80,8 +80,10 @@ int Block::common_input_width(std::span<const int> widths, bool allow_scalar_exp
   return w;
 }
 
-void Block::resolve_widths(std::span<const int> input_widths) {
-  const int w = common_input_width(input_widths, false);
+void Block::resolve_widths(std::span<const int> input_widths) { resolve_elementwise_widths(input_widths, false); }
+
+void Block::resolve_elementwise_widths(std::span<const int> input_widths, bool scalar_expansion) {
+  const int w = common_input_width(input_widths, scalar_expansion);
   if (w == kInheritWidth) return;
   for (int i = 0; i < num_outputs(); ++i)
     if (outputs_[i].width == kInheritWidth) outputs_[i].width = w;

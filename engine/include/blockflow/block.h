@@ -152,6 +152,9 @@ class Block {
   void set_discrete_state_size(int n) { xd_size_ = n; }
   // Common width of the known inputs, allowing width-1 inputs to expand; throws BlockError.
   int common_input_width(std::span<const int> input_widths, bool allow_scalar_expansion) const;
+  // The default resolve_widths: every kInheritWidth output takes the common input width.
+  // Blocks that expand width-1 inputs (sum, product) call it with scalar_expansion = true.
+  void resolve_elementwise_widths(std::span<const int> input_widths, bool scalar_expansion);
 
  private:
   std::string id_, type_;
