@@ -90,8 +90,6 @@ void CsvObserver::on_record(int recorder, double t, std::span<const double> row)
   std::fwrite(line_.data(), 1, line_.size(), files_[recorder].fp);
 }
 
-void CsvObserver::on_finish(bool) {}
-
 void CsvObserver::commit() {
   for (auto& f : files_) {
     if (!f.fp) continue;

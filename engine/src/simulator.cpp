@@ -44,7 +44,6 @@ Simulator::Simulator(const Diagram& diagram, SimulationSettings settings)
     throw DiagramError("sim.value", "/simulation/t_end", "t_end must be a finite number > 0");
   if (settings_.max_step <= 0.0) settings_.max_step = settings_.t_end / (settings_.solver == "dopri45" ? 50.0 : 1000.0);
   if (settings_.min_step <= 0.0) settings_.min_step = 1e-12 * std::max(1.0, settings_.t_end);
-  max_step_ = settings_.max_step;
   solver_ = make_solver(settings_);
   solver_->resize(diagram_.continuous_state_size());
   derivatives_ = std::make_unique<Derivatives>(*this);

@@ -197,13 +197,17 @@ TEST_F(RegressionCli, BadTestConfigIsReported) {
   EXPECT_NE(out.find("error[test.config] /test/atoll: unknown key \"atoll\""), std::string::npos) << out;
 }
 
-// Same diagram, same parameters: bit-identical traces, whatever --jobs.
+// Same diagram, same parameters: bit-identical traces, whatever --jobs. The copies demand zero
+// tolerance, so the -j3 comparison with the -j1 goldens is bitwise.
 TEST_F(RegressionCli, RunsAreBitIdenticalAcrossRunsAndJobs) {
-  for (int i = 0; i < 3; ++i) fs::copy_file(dir_ / "lag.json", dir_ / ("lag" + std::to_string(i) + ".json"));
+  std::string exact = original_;
+  exact.insert(exact.find("\"simulation\""), "\"test\": {\"atol\": 0, \"rtol\": 0},\n  ");
+  for (int i = 0; i < 3; ++i) std::ofstream(dir_ / ("lag" + std::to_string(i) + ".json")) << exact;
   fs::remove(dir_ / "lag.json");
   ASSERT_EQ(run_cli("test --update -q -j1 " + dir_.string()), 0);
   std::string out;
-  EXPECT_EQ(run_cli("test -j3 " + dir_.string(), &out), 0) << out;  // zero tolerance would pass too:
+  EXPECT_EQ(run_cli("test -j3 " + dir_.string(), &out), 0) << out;
+  // and the three runs wrote the same bytes:
   for (int i = 1; i < 3; ++i) {
     std::ifstream a(dir_ / "expected" / "lag0" / "log.csv"), b(dir_ / "expected" / ("lag" + std::to_string(i)) / "log.csv");
     std::stringstream sa, sb;

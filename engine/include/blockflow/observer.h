@@ -17,7 +17,6 @@ class Observer {
   virtual void on_start(const Diagram& diagram) { (void)diagram; }
   // `recorder` indexes diagram.recorders(); row holds one value per column.
   virtual void on_record(int recorder, double t, std::span<const double> row) = 0;
-  virtual void on_finish(bool completed) { (void)completed; }
 };
 
 // Keeps every row in memory; for tests and for callers that post-process.
@@ -49,7 +48,6 @@ class CsvObserver : public Observer {
   ~CsvObserver() override;
   void on_start(const Diagram& diagram) override;
   void on_record(int recorder, double t, std::span<const double> row) override;
-  void on_finish(bool completed) override;
   void commit();   // flush and rename every file into place; throws RunError on I/O failure
   void discard();  // remove the temporary files
   std::vector<std::filesystem::path> files() const;

@@ -71,7 +71,6 @@ class Simulator {
   void compute_outputs(const std::vector<int>& blocks, double t, const double* x);
   bool due(int block) const;
   long long next_event_tick(long long from_tick) const;
-  double tick_time(long long k) const { return static_cast<double>(k) * diagram_.base_period(); }
   void check_finite(const std::vector<int>& blocks) const;
 
   const Diagram& diagram_;
@@ -90,7 +89,6 @@ class Simulator {
   std::vector<double> row_;
   long long end_tick_ = 0;              // first tick at or after t_end (hits are below it)
   long long steps_ = 0, major_steps_ = 0;
-  double max_step_ = 0.0;
   bool initialized_ = false, stopped_ = false;
   std::atomic<bool> stop_requested_{false};
 };
