@@ -20,6 +20,7 @@ Context Diagram::make_context() const {
   c.x = Eigen::VectorXd::Zero(x_size_);
   c.xd = Eigen::VectorXd::Zero(xd_size_);
   c.signals = Eigen::VectorXd::Zero(signal_size_);
+  c.work = Eigen::VectorXd::Zero(work_size_);
   for (int b = 0; b < num_blocks(); ++b) {
     const BlockLayout& L = layouts_[b];
     blocks_[b]->initialize(Vector(c.x.data() + L.x_offset, L.x_size), Vector(c.xd.data() + L.xd_offset, L.xd_size));

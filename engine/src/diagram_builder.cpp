@@ -316,7 +316,7 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
   }
 
   // ---- layout ----
-  long long signal = 0, xs = 0, xds = 0;
+  long long signal = 0, xs = 0, xds = 0, works = 0;
   d->layouts_.resize(nb);
   for (int b = 0; b < nb; ++b) {
     BlockLayout& L = d->layouts_[b];
@@ -334,7 +334,12 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
       diags.add("state.invalid", block_ptr(b), who(b) + " declares an invalid state size");
     xs += std::max(0, L.x_size);
     xds += std::max(0, L.xd_size);
-    if (signal > kMaxTotal || xs > kMaxTotal || xds > kMaxTotal) {
+    L.work_offset = static_cast<int>(works);
+    L.work_size = blocks[b]->work_size();
+    if (L.work_size < 0 || L.work_size > kMaxTotal)
+      diags.add("state.invalid", block_ptr(b), who(b) + " declares an invalid work size");
+    works += std::max(0, L.work_size);
+    if (signal > kMaxTotal || xs > kMaxTotal || xds > kMaxTotal || works > kMaxTotal) {
       diags.add("diagram.too_large", block_ptr(b), "the diagram's signals or states exceed " + std::to_string(kMaxTotal) + " values");
       break;
     }
@@ -343,6 +348,7 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
   d->signal_size_ = static_cast<int>(signal);
   d->x_size_ = static_cast<int>(xs);
   d->xd_size_ = static_cast<int>(xds);
+  d->work_size_ = static_cast<int>(works);
   for (int b = 0; b < nb; ++b) {
     BlockLayout& L = d->layouts_[b];
     for (int i = 0; i < blocks[b]->num_inputs(); ++i) {
@@ -574,6 +580,7 @@ std::unique_ptr<Diagram> build_diagram(const DiagramSpec& spec, const Registry& 
   for (const auto& bs : spec.blocks) {
     BlockConfig config;
     config.id = bs.id;
+    if (!spec.source.empty()) config.base_dir = spec.source.parent_path();
     if (auto it = into.find(bs.id); it != into.end())
       for (const ConnectionSpec* c : it->second) {
         config.connected_inputs.push_back(c->to.port);

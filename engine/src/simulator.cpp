@@ -28,9 +28,10 @@ class Simulator::Derivatives : public OdeSystem {
     const Diagram& d = s_.diagram_;
     double* signals = s_.context_.signals.data();
     const double* xd = s_.context_.xd.data();
+    double* work = s_.context_.work.data();
     for (int b : s_.stateful_blocks_) {
       const BlockLayout& L = d.layout(b);
-      d.block(b).derivatives(BlockContext(t, signals, L, x.data(), xd), Vector(xdot.data() + L.x_offset, L.x_size));
+      d.block(b).derivatives(BlockContext(t, signals, L, x.data(), xd, work), Vector(xdot.data() + L.x_offset, L.x_size));
     }
   }
 
@@ -76,7 +77,8 @@ void Simulator::add_observer(Observer* observer) { observers_.push_back(observer
 void Simulator::compute_outputs(const std::vector<int>& blocks, double t, const double* x) {
   double* signals = context_.signals.data();
   const double* xd = context_.xd.data();
-  for (int b : blocks) diagram_.block(b).output(BlockContext(t, signals, diagram_.layout(b), x, xd));
+  double* work = context_.work.data();
+  for (int b : blocks) diagram_.block(b).output(BlockContext(t, signals, diagram_.layout(b), x, xd, work));
 }
 
 bool Simulator::due(int b) const {
@@ -147,7 +149,7 @@ void Simulator::major_step() {
   for (int b : update_blocks_) {
     if (!due(b)) continue;
     const BlockLayout& L = diagram_.layout(b);
-    diagram_.block(b).update(BlockContext(context_.t, signals, L, context_.x.data(), context_.xd.data()),
+    diagram_.block(b).update(BlockContext(context_.t, signals, L, context_.x.data(), context_.xd.data(), context_.work.data()),
                              Vector(context_.xd.data() + L.xd_offset, L.xd_size));
   }
   // 4. observers
@@ -173,7 +175,9 @@ std::vector<std::pair<std::string, double>> Simulator::metrics() const {
     const BlockLayout& L = diagram_.layout(b);
     // report_metrics only reads; BlockContext carries a writable signal pointer for output().
     diagram_.block(b).report_metrics(
-        BlockContext(context_.t, const_cast<double*>(context_.signals.data()), L, context_.x.data(), context_.xd.data()), m);
+        BlockContext(context_.t, const_cast<double*>(context_.signals.data()), L, context_.x.data(), context_.xd.data(),
+                     const_cast<double*>(context_.work.data())),
+        m);
     for (const auto& x : m) out.emplace_back(x.name.empty() ? diagram_.block(b).id() : diagram_.block(b).id() + "." + x.name, x.value);
   }
   return out;

@@ -49,13 +49,15 @@ struct BlockLayout {
   std::vector<int> output_offset, output_width;  // into the signal buffer
   int x_offset = 0, x_size = 0;                  // continuous state
   int xd_offset = 0, xd_size = 0;                // discrete state
+  int work_offset = 0, work_size = 0;            // scratch (Block::set_work_size)
 };
 
 // A block's view of the Context during one call. Cheap to make; never stored.
 class BlockContext {
  public:
-  BlockContext(double t, double* signals, const BlockLayout& layout, const double* x, const double* xd)
-      : t_(t), signals_(signals), layout_(&layout), x_(x), xd_(xd) {}
+  BlockContext(double t, double* signals, const BlockLayout& layout, const double* x, const double* xd,
+               double* work = nullptr)
+      : t_(t), signals_(signals), layout_(&layout), x_(x), xd_(xd), work_(work) {}
 
   double time() const { return t_; }
   ConstVector in(int port) const {
@@ -71,6 +73,8 @@ class BlockContext {
   int out_width(int port) const { return layout_->output_width[port]; }
   ConstVector x() const { return ConstVector(x_ + layout_->x_offset, layout_->x_size); }
   ConstVector xd() const { return ConstVector(xd_ + layout_->xd_offset, layout_->xd_size); }
+  // The block's scratch area (Block::set_work_size), writable in output() and update().
+  Vector work() const { return Vector(work_ + layout_->work_offset, layout_->work_size); }
 
  private:
   double t_;
@@ -78,6 +82,7 @@ class BlockContext {
   const BlockLayout* layout_;
   const double* x_;
   const double* xd_;
+  double* work_;
 };
 
 class Block {
@@ -133,6 +138,7 @@ class Block {
   bool has_direct_feedthrough(int input, int output) const;
   int continuous_state_size() const { return x_size_; }
   int discrete_state_size() const { return xd_size_; }
+  int work_size() const { return work_size_; }
   const SampleTime& sample_time() const { return sample_time_; }
 
   // Identity, set by the Registry (or the DiagramBuilder) after construction.
@@ -150,6 +156,11 @@ class Block {
   void set_no_direct_feedthrough() { no_feedthrough_ = true; }  // outputs depend on state only
   void set_continuous_state_size(int n) { x_size_ = n; }
   void set_discrete_state_size(int n) { xd_size_ = n; }
+  // Scratch values in the Context (BlockContext::work), zero at the start. Not state: the engine
+  // never reads them. Guarantee: for a block with a discrete sample time, output() at a hit is
+  // followed by update() at the same hit with no call of the block in between, so output() may
+  // leave there what update() needs (a learning block computes its new weights once).
+  void set_work_size(int n) { work_size_ = n; }
   // Common width of the known inputs, allowing width-1 inputs to expand; throws BlockError.
   int common_input_width(std::span<const int> input_widths, bool allow_scalar_expansion) const;
   // The default resolve_widths: every kInheritWidth output takes the common input width.
@@ -161,7 +172,7 @@ class Block {
   std::vector<Port> inputs_, outputs_;
   std::vector<std::pair<int, int>> no_feedthrough_pairs_;
   bool no_feedthrough_ = false;
-  int x_size_ = 0, xd_size_ = 0;
+  int x_size_ = 0, xd_size_ = 0, work_size_ = 0;
   SampleTime sample_time_ = SampleTime::inherited();
 };
 

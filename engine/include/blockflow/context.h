@@ -16,6 +16,7 @@ class Context {
   Eigen::VectorXd x;        // continuous state, all blocks, at their layout offsets
   Eigen::VectorXd xd;       // discrete state
   Eigen::VectorXd signals;  // every output port's value
+  Eigen::VectorXd work;     // blocks' scratch (Block::set_work_size); not state
 };
 
 }  // namespace blockflow

@@ -70,7 +70,7 @@ class Diagram {
   std::vector<int> order_;
   std::vector<Connection> connections_;
   std::vector<Recorder> recorders_;
-  int signal_size_ = 0, x_size_ = 0, xd_size_ = 0;
+  int signal_size_ = 0, x_size_ = 0, xd_size_ = 0, work_size_ = 0;
   bool has_continuous_blocks_ = false;
   std::vector<int> time_event_blocks_;  // blocks with sample time fixed_in_minor_step
 };

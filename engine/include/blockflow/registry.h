@@ -2,6 +2,7 @@
 // Every block type, built-in or from a plugin, is a BlockTypeInfo in a Registry: its name, its
 // parameter schema and a factory. Built-in blocks register explicitly through
 // register_builtin_blocks(Registry&), exactly as a plugin's register_blocks does.
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <memory>
@@ -19,6 +20,9 @@ namespace blockflow {
 struct BlockConfig {
   std::string id;
   Params params;
+  // The folder of the diagram file (empty when the diagram did not come from a file): blocks
+  // that read files named by a parameter resolve relative names from here.
+  std::filesystem::path base_dir;
   // The input port names that the diagram connects, in order of appearance, and the source
   // ("block.port") of each. Blocks with a variable number of inputs (scope, mux, sum) use it
   // to size themselves when no parameter says otherwise.
