@@ -31,5 +31,12 @@ void register_mse(Registry& registry);
 void register_dc_motor(Registry& registry);
 void register_backlash(Registry& registry);
 void register_pid(Registry& registry);
+// the paper's neural multi-model (blocks/neural)
+void register_weighted_sum(Registry& registry);
+void register_fuzzifier(Registry& registry);
+void register_rtnn_identifier(Registry& registry);
+void register_fb_controller(Registry& registry);
+void register_ff_controller(Registry& registry);
+void register_indirect_control(Registry& registry);
 
 }  // namespace blockflow::blocks

@@ -29,6 +29,13 @@ void register_builtin_blocks(Registry& registry) {
   blocks::register_dc_motor(registry);
   blocks::register_backlash(registry);
   blocks::register_pid(registry);
+
+  blocks::register_weighted_sum(registry);
+  blocks::register_fuzzifier(registry);
+  blocks::register_rtnn_identifier(registry);
+  blocks::register_fb_controller(registry);
+  blocks::register_ff_controller(registry);
+  blocks::register_indirect_control(registry);
 }
 
 }  // namespace blockflow

@@ -80,7 +80,12 @@ int Block::common_input_width(std::span<const int> widths, bool allow_scalar_exp
   return w;
 }
 
-void Block::resolve_widths(std::span<const int> input_widths) { resolve_elementwise_widths(input_widths, false); }
+void Block::resolve_widths(std::span<const int> input_widths) {
+  // Outputs of declared widths: nothing to infer, and the inputs need not agree with each other.
+  bool inherits = false;
+  for (const Port& p : outputs_) inherits = inherits || p.width == kInheritWidth;
+  if (inherits) resolve_elementwise_widths(input_widths, false);
+}
 
 void Block::resolve_elementwise_widths(std::span<const int> input_widths, bool scalar_expansion) {
   const int w = common_input_width(input_widths, scalar_expansion);

@@ -115,8 +115,9 @@ class Block {
   // Called by the builder once the widths of the inputs are known (entries still kInheritWidth
   // when called early to break a width cycle: then resolve what you can, or nothing). Must give
   // every output still kInheritWidth a width (set_output_width) and may size the state.
-  // Default: every kInheritWidth output takes the common width of the known inputs, which must
-  // all be equal (BlockError otherwise). Blocks that expand width-1 inputs (sum, product)
+  // Default: when some output is kInheritWidth, every such output takes the common width of the
+  // known inputs, which must all be equal (BlockError otherwise); a block whose outputs all
+  // have declared widths is left alone. Blocks that expand width-1 inputs (sum, product)
   // override it with common_input_width(widths, true). An output width given by an early call
   // is recomputed when all inputs are known; a different answer is reported by the builder.
   virtual void resolve_widths(std::span<const int> input_widths);

@@ -1,0 +1,161 @@
+#include "neural/rtnn.h"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "blockflow/errors.h"
+
+namespace blockflow::blocks::rtnn {
+
+void forward(const Net& net, const Eigen::Ref<const Eigen::VectorXd>& X, Scratch& s) {
+  s.Z = X.array().tanh();
+  s.Y.noalias() = net.C * s.Z;
+  s.Y = s.Y.array().tanh();
+}
+
+void backprop_state(const Net& net, Scratch& s) {
+  s.delta = (1.0 - s.Y.array().square()) * s.E.array();
+  s.R.noalias() = net.C.transpose() * s.delta;
+  s.R.array() *= 1.0 - s.Z.array().square();
+}
+
+void backprop(const Net& net, const Eigen::Ref<const Eigen::VectorXd>& X_prev,
+              const Eigen::Ref<const Eigen::VectorXd>& U_prev, Scratch& s, double scale) {
+  backprop_state(net, s);
+  s.nC.noalias() = s.delta * s.Z.transpose();
+  s.nJ = s.R.array() * X_prev.array();
+  s.nB.noalias() = s.R * U_prev.transpose();
+  if (scale != 1.0) {
+    s.nC *= scale;
+    s.nJ *= scale;
+    s.nB *= scale;
+  }
+}
+
+void apply(Net& net, const Scratch& s, double eta, double alpha, double J_max) {
+  net.C += eta * s.nC + alpha * net.dC;
+  net.J += eta * s.nJ + alpha * net.dJ;
+  net.B += eta * s.nB + alpha * net.dB;
+  net.dC = s.nC;
+  net.dJ = s.nJ;
+  net.dB = s.nB;
+  net.J = net.J.cwiseMax(-J_max).cwiseMin(J_max);
+}
+
+namespace {
+std::uint64_t fnv1a64(const std::string& text) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+}  // namespace
+
+WeightGenerator::WeightGenerator(std::uint64_t seed, const std::string& stream) : s_(seed ^ fnv1a64(stream)) {}
+
+double WeightGenerator::uniform(double lo, double hi) {
+  s_ += 0x9e3779b97f4a7c15ull;
+  std::uint64_t z = s_;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  z ^= z >> 31;
+  const double u = static_cast<double>(z >> 11) * 0x1.0p-53;
+  return lo + (hi - lo) * u;
+}
+
+void draw(Net& net, const Shape& shape, WeightGenerator& gen, const Ranges& r) {
+  for (int n = 0; n < shape.N; ++n) net.J(n) = gen.uniform(r.J_lo, r.J_hi);
+  for (int n = 0; n < shape.N; ++n)
+    for (int m = 0; m < shape.M; ++m) net.B(n, m) = gen.uniform(r.B_lo, r.B_hi);
+  for (int l = 0; l < shape.L; ++l)
+    for (int n = 0; n < shape.N; ++n) net.C(l, n) = gen.uniform(r.C_lo, r.C_hi);
+  net.dJ.setZero();
+  net.dB.setZero();
+  net.dC.setZero();
+}
+
+namespace {
+
+std::string size_text(const Shape& s) {
+  return "(M, N, L) = (" + std::to_string(s.M) + ", " + std::to_string(s.N) + ", " + std::to_string(s.L) + ")";
+}
+
+// A nested list of `rows` rows of `cols` numbers (a flat list of numbers when cols == 1 and
+// flat_ok) into m.
+void read_matrix(const nlohmann::json& v, int rows, int cols, Mat m, const std::string& where, const std::string& param,
+                 const std::string& want) {
+  auto fail = [&](const std::string& what) {
+    throw ParamError(param, where + ": expected " + want + ", " + what);
+  };
+  if (!v.is_array() || static_cast<int>(v.size()) != rows)
+    fail("got " + std::string(v.is_array() ? std::to_string(v.size()) + " rows" : v.type_name()));
+  for (int r = 0; r < rows; ++r) {
+    const auto& row = v[r];
+    if (!row.is_array() || static_cast<int>(row.size()) != cols)
+      fail("row " + std::to_string(r) + " is " +
+           (row.is_array() ? std::to_string(row.size()) + " numbers long" : std::string(row.type_name())));
+    for (int c = 0; c < cols; ++c) {
+      if (!row[c].is_number()) fail("row " + std::to_string(r) + " element " + std::to_string(c) + " is not a number");
+      const double x = row[c].get<double>();
+      if (!std::isfinite(x)) fail("row " + std::to_string(r) + " element " + std::to_string(c) + " is not finite");
+      m(r, c) = x;
+    }
+  }
+}
+
+}  // namespace
+
+void load(Net& net, const Shape& shape, const std::string& reference, const std::filesystem::path& base_dir,
+          const std::string& param) {
+  const auto hash = reference.find('#');
+  const std::string file = reference.substr(0, hash);
+  const std::string pointer = hash == std::string::npos ? "" : reference.substr(hash + 1);
+  if (file.empty()) throw ParamError(param, "expected \"file.json#/json/pointer\", got \"" + reference + "\"");
+  std::filesystem::path path(file);
+  if (path.is_relative() && !base_dir.empty()) path = base_dir / path;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ParamError(param, "cannot read the weights file " + path.string());
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    throw ParamError(param, "the weights file " + path.string() + " is not valid JSON: " + e.what());
+  }
+  const nlohmann::json* obj = &doc;
+  try {
+    if (!pointer.empty()) obj = &doc.at(nlohmann::json::json_pointer(pointer));
+  } catch (const std::exception&) {
+    throw ParamError(param, "the weights file " + path.string() + " has nothing at the JSON pointer \"" + pointer + "\"");
+  }
+  const std::string where = path.string() + "#" + pointer;
+  if (!obj->is_object() || !obj->contains("J") || !obj->contains("B") || !obj->contains("C"))
+    throw ParamError(param, where + ": expected an object with J, B and C");
+  for (const auto& [key, value] : obj->items())
+    if (key != "J" && key != "B" && key != "C")
+      throw ParamError(param, where + ": unexpected key \"" + key + "\" (expected J, B and C)");
+  const auto& J = (*obj)["J"];
+  const std::string want_J = "J: a list of N = " + std::to_string(shape.N) + " numbers for " + size_text(shape);
+  if (!J.is_array() || static_cast<int>(J.size()) != shape.N)
+    throw ParamError(param, where + ": expected " + want_J);
+  for (int n = 0; n < shape.N; ++n) {
+    if (!J[n].is_number() || !std::isfinite(J[n].get<double>()))
+      throw ParamError(param, where + ": J element " + std::to_string(n) + " is not a finite number");
+    net.J(n) = J[n].get<double>();
+  }
+  read_matrix((*obj)["B"], shape.N, shape.M, net.B, where + "/B", param,
+              "N = " + std::to_string(shape.N) + " rows of M = " + std::to_string(shape.M) + " numbers for " +
+                  size_text(shape));
+  read_matrix((*obj)["C"], shape.L, shape.N, net.C, where + "/C", param,
+              "L = " + std::to_string(shape.L) + " rows of N = " + std::to_string(shape.N) + " numbers for " +
+                  size_text(shape));
+  net.dJ.setZero();
+  net.dB.setZero();
+  net.dC.setZero();
+}
+
+}  // namespace blockflow::blocks::rtnn

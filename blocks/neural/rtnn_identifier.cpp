@@ -1,0 +1,126 @@
+#include "neural/rtnn_identifier.h"
+
+#include <algorithm>
+#include <utility>
+
+#include "builtin_blocks.h"
+
+namespace blockflow::blocks {
+
+// Discrete state: Net | X (N) | X_prev (N) | U_prev (M).
+// Work: a copy of the state as output() leaves it for update() | Scratch | X_f (N).
+namespace {
+struct State {
+  State(double* p, const rtnn::Shape& s)
+      : net(p, s),
+        X(p + rtnn::Net::size(s), s.N),
+        X_prev(p + rtnn::Net::size(s) + s.N, s.N),
+        U_prev(p + rtnn::Net::size(s) + 2 * s.N, s.M) {}
+  static int size(const rtnn::Shape& s) { return rtnn::Net::size(s) + 2 * s.N + s.M; }
+  rtnn::Net net;
+  rtnn::Vec X, X_prev, U_prev;
+};
+}  // namespace
+
+RtnnIdentifier::RtnnIdentifier(const BlockConfig& config)
+    : np_(rtnn::read_network_params(config)),
+      eta_x_(config.params.number("eta_x")),
+      linear_prediction_(config.params.string("prediction") == "linear"),
+      has_learn_(std::find(config.connected_inputs.begin(), config.connected_inputs.end(), "learn") !=
+                 config.connected_inputs.end()),
+      state_size_(State::size(np_.shape)) {
+  const rtnn::Shape& s = np_.shape;
+  add_input("u", s.M);
+  add_input("target", s.L);
+  if (has_learn_) add_input("learn", 1);
+  add_output("y", s.L);
+  add_output("x", s.N);
+  add_output("g", s.L * s.M);
+  add_output("vf", s.L);
+  for (int o = 0; o < num_outputs(); ++o) set_direct_feedthrough(0, o, false);  // strictly proper in u
+  set_discrete_state_size(state_size_);
+  set_work_size(state_size_ + rtnn::Scratch::size(s) + s.N);
+  set_sample_time(SampleTime::discrete(np_.period, np_.offset));
+}
+
+void RtnnIdentifier::initialize(Vector, Vector xd0) const {
+  xd0.setZero();
+  xd0.head(np_.initial.size()) = np_.initial;
+}
+
+void RtnnIdentifier::output(const BlockContext& ctx) const {
+  const rtnn::Shape& sh = np_.shape;
+  Vector work = ctx.work();
+  work.head(state_size_) = ctx.xd();
+  State st(work.data(), sh);
+  rtnn::Scratch sc(work.data() + state_size_, sh);
+  rtnn::Vec Xf(work.data() + state_size_ + rtnn::Scratch::size(sh), sh.N);
+
+  const ConstVector T = ctx.in(1);
+  const double w = has_learn_ ? ctx.in_scalar(2) : 1.0;
+  rtnn::forward(st.net, st.X, sc);
+  sc.E = T - sc.Y;
+  if (w > 0.0) {
+    rtnn::backprop(st.net, st.X_prev, st.U_prev, sc, w);  // R (for the correction) unweighted
+    rtnn::apply(st.net, sc, np_.eta, np_.alpha, np_.J_max);
+  } else {
+    rtnn::backprop_state(st.net, sc);
+  }
+  st.X += eta_x_ * sc.R;  // X̂(k)
+  rtnn::forward(st.net, st.X, sc);
+  ctx.out(0) = sc.Y;
+  ctx.out(1) = st.X;
+  Vector g = ctx.out(2);
+  Vector vf = ctx.out(3);
+  Xf = st.net.J.array() * st.X.array();
+  if (linear_prediction_) {
+    vf.noalias() = st.net.C * Xf;
+    Eigen::Map<Eigen::MatrixXd>(g.data(), sh.L, sh.M).noalias() = st.net.C * st.net.B;
+  } else {
+    Xf = Xf.array().tanh();
+    vf.noalias() = st.net.C * Xf;
+    Xf = 1.0 - Xf.array().square();
+    Eigen::Map<Eigen::MatrixXd>(g.data(), sh.L, sh.M).noalias() = st.net.C * Xf.asDiagonal() * st.net.B;
+  }
+}
+
+void RtnnIdentifier::update(const BlockContext& ctx, Vector xd) const {
+  xd = ctx.work().head(state_size_);  // weights as learnt at this hit, X = X̂(k)
+  State st(xd.data(), np_.shape);
+  const ConstVector u = ctx.in(0);
+  st.X_prev = st.X;
+  st.U_prev = u;
+  st.X = st.net.J.array() * st.X_prev.array();
+  st.X.noalias() += st.net.B * u;
+}
+
+void register_rtnn_identifier(Registry& registry) {
+  BlockTypeInfo info;
+  info.type = "rtnn_identifier";
+  info.category = "neural";
+  info.doc =
+      "One local model of the RTNN multi-model identifier (SPEC S5-S8): X(k+1) = J.X^(k) + B u(k), "
+      "y = tanh(C tanh X). At each hit: forward at X(k); E = target - y; when the rule weight w = learn > 0 the "
+      "weights learn by backpropagation with momentum (eqs. 5-9, error E*w); the state is always corrected, "
+      "X^ = X + eta_x R (S7); y and x are then recomputed from X^ with the new weights. g and vf give the one-step "
+      "prediction y(k+1) ~ vf + g u(k) for the indirect law: tangent-linear (prediction = tangent: vf = C tanh(J.X^), "
+      "g = C diag(1 - tanh^2(J.X^)) B) or as eq. 14 prints it (linear: vf = C J X^, g = C B). Initial weights: "
+      "drawn (seed, stream; see docs/blocks.md#initial-weights) or loaded (initial_weights); momentum memories "
+      "and states start at 0.";
+  info.inputs = {{"u", "M", "model input u(k) (normalised); no direct feedthrough"},
+                 {"target", "L", "measured plant output T(k) (normalised)"},
+                 {"learn", "1", "optional: fuzzy rule weight w(k) in [0, 1]; learns only when w > 0; absent: 1"}};
+  info.outputs = {{"y", "L", "model output y^(k) after the state correction"},
+                  {"x", "N", "corrected state X^(k)"},
+                  {"g", "L*M", "one-step input gain (column-major L x M)"},
+                  {"vf", "L", "free response of the next output"}};
+  info.params = rtnn::network_param_specs({0.9, 0.999, -0.05, 0.05, -0.5, 0.5}, 1);
+  info.params.push_back(param("eta_x", ParamType::Number).def(1.0).nonnegative()
+                            .doc("state correction gain of S7 (0: a pure parallel model)"));
+  info.params.push_back(param("prediction", ParamType::String).def("tangent").one_of({"tangent", "linear"})
+                            .doc("what g and vf are: tangent-linear (S10, eq. 14') or eq. 14's linear form"));
+  info.factory = make_factory<RtnnIdentifier>();
+  registry.add(std::move(info));
+}
+
+}  // namespace blockflow::blocks
