@@ -37,6 +37,7 @@ RtnnIdentifier::RtnnIdentifier(const BlockConfig& config)
   add_output("x", s.N);
   add_output("g", s.L * s.M);
   add_output("vf", s.L);
+  add_output("prediction", s.L);
   for (int o = 0; o < num_outputs(); ++o) set_direct_feedthrough(0, o, false);  // strictly proper in u
   set_discrete_state_size(state_size_);
   set_work_size(state_size_ + rtnn::Scratch::size(s) + s.N);
@@ -59,6 +60,7 @@ void RtnnIdentifier::output(const BlockContext& ctx) const {
   const ConstVector T = ctx.in(1);
   const double w = has_learn_ ? ctx.in_scalar(2) : 1.0;
   rtnn::forward(st.net, st.X, sc);
+  ctx.out(4) = sc.Y;  // ŷ(k|k−1), before this hit's correction
   sc.E = T - sc.Y;
   if (w > 0.0) {
     rtnn::backprop(st.net, st.X_prev, st.U_prev, sc, w);  // R (for the correction) unweighted
@@ -113,7 +115,8 @@ void register_rtnn_identifier(Registry& registry) {
   info.outputs = {{"y", "L", "model output y^(k) after the state correction"},
                   {"x", "N", "corrected state X^(k)"},
                   {"g", "L*M", "one-step input gain (column-major L x M)"},
-                  {"vf", "L", "free response of the next output"}};
+                  {"vf", "L", "free response of the next output"},
+                  {"prediction", "L", "one-step prediction y^(k|k-1): the output at X(k), before the correction"}};
   info.params = rtnn::network_param_specs({0.9, 0.999, -0.05, 0.05, -0.5, 0.5}, 1);
   info.params.push_back(param("eta_x", ParamType::Number).def(1.0).nonnegative()
                             .doc("state correction gain of S7 (0: a pure parallel model)"));

@@ -8,6 +8,8 @@
 //            x (N)        the corrected state X̂(k)
 //            g (L×M)      tangent-linear one-step input gain, see below
 //            vf (L)       free response, see below
+//            prediction (L) the one-step prediction ŷ(k|k−1) = tanh(C tanh X(k)), before the
+//                         correction: what the model predicted from data up to k−1
 //   rate: discrete {period, offset}
 //
 // At each hit k: forward at X(k); E = T − Y; if w > 0 the weights learn (eqs. 5–9 with E·w;
