@@ -107,7 +107,7 @@ void register_rtnn_identifier(Registry& registry) {
       "X^ = X + eta_x R (S7); y and x are then recomputed from X^ with the new weights. g and vf give the one-step "
       "prediction y(k+1) ~ vf + g u(k) for the indirect law: tangent-linear (prediction = tangent: vf = C tanh(J.X^), "
       "g = C diag(1 - tanh^2(J.X^)) B) or as eq. 14 prints it (linear: vf = C J X^, g = C B). Initial weights: "
-      "drawn (seed, stream; see docs/blocks.md#initial-weights) or loaded (initial_weights); momentum memories "
+      "drawn (seed, stream; see docs/neural.md#initial-weights) or loaded (initial_weights); momentum memories "
       "and states start at 0.";
   info.inputs = {{"u", "M", "model input u(k) (normalised); no direct feedthrough"},
                  {"target", "L", "measured plant output T(k) (normalised)"},
