@@ -216,3 +216,49 @@ TEST(CliSignals, SigtermKeepsEveryFinishedRow) {
 
 }  // namespace
 }  // namespace blockflow::testing
+
+namespace blockflow::testing {
+namespace {
+
+// y = k r against r = 1: MSE% = 100 (1 - k)^2 exactly, whatever the number of samples.
+const char* kGainMse = R"({
+  "blockflow": 1, "name": "gain_mse",
+  "parameters": { "k": 1 },
+  "simulation": { "t_end": 0.1 },
+  "blocks": [
+    { "id": "r", "type": "constant", "params": { "value": 1 } },
+    { "id": "g", "type": "gain", "params": { "k": "$k" } },
+    { "id": "err", "type": "mse", "params": { "period": 0.01 } }
+  ],
+  "connections": [ { "from": "r.y", "to": "g.u" }, { "from": "r.y", "to": "err.reference" },
+                   { "from": "g.y", "to": "err.output" } ]
+})";
+
+TEST_F(Cli, SweepRunsEachValueAndReportsMeanAndWorst) {
+  const std::string d = write("gain_mse.json", kGainMse);
+  std::string text;
+  ASSERT_EQ(run_cli("sweep " + d + " --values k=0.5,1,2 -j 2 --json", &text), 0) << text;
+  const auto j = nlohmann::json::parse(text);
+  ASSERT_EQ(j["runs"].size(), 3u);
+  EXPECT_DOUBLE_EQ(j["runs"][0]["metrics"]["err"].get<double>(), 25.0);
+  EXPECT_DOUBLE_EQ(j["runs"][1]["metrics"]["err"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(j["runs"][2]["metrics"]["err"].get<double>(), 100.0);
+  EXPECT_DOUBLE_EQ(j["mean"]["err"].get<double>(), 125.0 / 3.0);
+  EXPECT_DOUBLE_EQ(j["worst"]["err"].get<double>(), 100.0);
+  ASSERT_EQ(run_cli("sweep " + d + " --values k=1..3", &text), 0) << text;
+  EXPECT_NE(text.find("worst (max)"), std::string::npos) << text;
+  EXPECT_NE(text.find("400"), std::string::npos) << text;  // k = 3: 100 (1 - 3)^2
+}
+
+TEST_F(Cli, SweepRejectsBadValuesAndUnknownParametersWithExit2) {
+  const std::string d = write("gain_mse.json", kGainMse);
+  std::string text;
+  EXPECT_EQ(run_cli("sweep " + d + " --values k=3..1", &text), 2);
+  EXPECT_NE(text.find("error[cli.sweep]"), std::string::npos) << text;
+  EXPECT_EQ(run_cli("sweep " + d + " --values k", &text), 2);
+  EXPECT_EQ(run_cli("sweep " + d + " --values nope=1,2", &text), 2);
+  EXPECT_NE(text.find("nope"), std::string::npos) << text;
+}
+
+}  // namespace
+}  // namespace blockflow::testing

@@ -4,6 +4,7 @@
 //   blockflow blocks [TYPE]
 //   blockflow graph D
 //   blockflow plugins [PATH...]
+//   blockflow sweep D --values NAME=V1,V2,... [-j N] [--json]
 // run, validate, blocks and graph take --plugin PATH (repeatable) to load plugin libraries.
 // Exit codes: 0 success; 2 invalid diagram or usage; 3 failure during the run.
 #include <unistd.h>
@@ -28,6 +29,7 @@
 #include "blockflow/registry.h"
 #include "blockflow/simulator.h"
 #include "blockflow/version.h"
+#include "sweep_command.h"
 #include "test_command.h"
 
 namespace bf = blockflow;
@@ -458,6 +460,8 @@ int main(int argc, char** argv) {
   add_common(graph, graph_c);
   bf::cli::TestOptions test_options;
   bf::cli::add_test_command(app, test_options);
+  bf::cli::SweepOptions sweep_options;
+  bf::cli::add_sweep_command(app, sweep_options);
 
   bool verbose = false;
   app.add_flag("-v,--verbose", verbose, "log what the engine built (block order, rates, solver) on stderr");
@@ -484,6 +488,7 @@ int main(int argc, char** argv) {
     if (*plugins) return cmd_plugins(plugin_paths);
     if (*graph) return cmd_graph(graph_c);
     if (app.got_subcommand("test")) return bf::cli::run_test_command(test_options);
+    if (app.got_subcommand("sweep")) return bf::cli::run_sweep_command(sweep_options);
   } catch (const bf::DiagramError& e) {
     print_diagnostics(e, "");
     return kExitInvalid;
