@@ -1,6 +1,7 @@
 #include "sinks/scope.h"
 
 #include <algorithm>
+#include <set>
 #include <utility>
 
 #include "block_util.h"
@@ -10,7 +11,154 @@ namespace blockflow::blocks {
 
 namespace {
 constexpr long long kMaxColumns = 100'000;
+
+constexpr const char* kPlotKeys = "file, title, from, to, signals, xlabel, ylabel";
+
+// "number 2", "string \"a.png\"", "array of 3 elements": what a message says it got.
+std::string got(const nlohmann::json& v) {
+  switch (v.type()) {
+    case nlohmann::json::value_t::null: return "null";
+    case nlohmann::json::value_t::boolean: return std::string("boolean ") + (v.get<bool>() ? "true" : "false");
+    case nlohmann::json::value_t::number_integer:
+    case nlohmann::json::value_t::number_unsigned:
+    case nlohmann::json::value_t::number_float: return "number " + v.dump();
+    case nlohmann::json::value_t::string: {
+      std::string text = v.get<std::string>();
+      if (text.size() > 40) text = text.substr(0, 40) + "...";
+      return "string " + nlohmann::json(text).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+    }
+    case nlohmann::json::value_t::array: return "array of " + std::to_string(v.size()) + " elements";
+    case nlohmann::json::value_t::object: return "object";
+    default: return "value";
+  }
+}
+
+// A key as one token of a JSON pointer (RFC 6901).
+std::string pointer_token(const std::string& key) {
+  std::string out;
+  for (char ch : key) {
+    if (ch == '~') out += "~0";
+    else if (ch == '/') out += "~1";
+    else out += ch;
+  }
+  return out;
+}
+
+bool has_control_character(const std::string& s) {
+  return std::any_of(s.begin(), s.end(), [](char ch) {
+    const auto u = static_cast<unsigned char>(ch);
+    return u < 0x20 || u == 0x7f;
+  });
+}
+
+bool ends_with(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+// Why `file` cannot name an image inside the output folder, or "" when it can.
+std::string bad_plot_file(const std::string& file) {
+  const std::string quoted = "'" + file + "'";
+  if (file.empty()) return "expected a file name ending in .png or .svg, got an empty string";
+  if (has_control_character(file)) return "expected a file name without control characters (newlines, tabs)";
+  if (file.front() == '/') return "expected a path relative to the output folder, got the absolute path " + quoted;
+  if (file.find('\\') != std::string::npos) return "expected '/' between folder names, got a backslash in " + quoted;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t slash = file.find('/', start);
+    const std::string part = file.substr(start, slash == std::string::npos ? std::string::npos : slash - start);
+    if (part.empty()) return "expected no empty folder name ('//' or a trailing '/'), got " + quoted;
+    if (part == "." || part == "..")
+      return "expected a path inside the output folder, without '.' or '..', got " + quoted;
+    if (slash == std::string::npos) {
+      if (!(ends_with(part, ".png") || ends_with(part, ".svg")) || part.size() == 4)
+        return "expected a file name ending in .png or .svg (lower case), got " + quoted;
+      return "";
+    }
+    start = slash + 1;
+  }
+}
+
+std::string text_of(const nlohmann::json& v, const std::string& param, const std::string& what) {
+  if (!v.is_string()) throw ParamError(param, "expected " + what + " (a string), got " + got(v), "param.type");
+  std::string s = v.get<std::string>();
+  if (has_control_character(s))
+    throw ParamError(param, "expected " + what + " without control characters (newlines, tabs), got " + got(v));
+  return s;
+}
+
+double seconds_of(const nlohmann::json& v, const std::string& param) {
+  if (!v.is_number()) throw ParamError(param, "expected a time in seconds (a number), got " + got(v), "param.type");
+  return v.get<double>();
+}
+
+// Checks the `plots` parameter (everything but the signal names, which need the columns).
+std::vector<ScopePlot> parse_plots(const nlohmann::json& value, const std::string& scope_id,
+                                   std::vector<bool>& signals_given) {
+  if (!value.is_array())
+    throw ParamError("plots", "expected an array of plot objects ([{\"file\": \"name.png\"}]), got " + got(value),
+                     "param.type");
+  if (value.size() > static_cast<std::size_t>(kMaxPlotsPerScope))
+    throw ParamError("plots", "expected at most " + std::to_string(kMaxPlotsPerScope) + " plots, got " +
+                                  std::to_string(value.size()));
+  std::vector<ScopePlot> plots;
+  for (std::size_t i = 0; i < value.size(); ++i) {
+    const std::string at = "plots/" + std::to_string(i);
+    const nlohmann::json& entry = value[i];
+    if (!entry.is_object())
+      throw ParamError(at, "expected a plot object ({\"file\": \"name.png\" or \"name.svg\", ...}), got " + got(entry),
+                       "param.type");
+    for (const auto& [key, v] : entry.items()) {
+      static const std::set<std::string> keys = {"file", "title", "from", "to", "signals", "xlabel", "ylabel"};
+      if (!keys.count(key))
+        throw ParamError(at + "/" + pointer_token(key),
+                         "a plot has no key '" + key + "'; its keys are " + kPlotKeys, "param.unknown");
+    }
+    ScopePlot plot;
+    plot.title = scope_id;
+    if (!entry.contains("file"))
+      throw ParamError(at + "/file", "a plot needs 'file': an image file name ending in .png or .svg", "param.missing");
+    plot.file = text_of(entry["file"], at + "/file", "an image file name");
+    if (std::string why = bad_plot_file(plot.file); !why.empty()) throw ParamError(at + "/file", why);
+    for (std::size_t k = 0; k < plots.size(); ++k) {
+      const std::string earlier = "plot " + std::to_string(k) + " ('" + plots[k].file + "')";
+      if (plots[k].file == plot.file)
+        throw ParamError(at + "/file", "expected a file no other plot of this scope writes, got '" + plot.file +
+                                           "', also written by " + earlier);
+      if (plots[k].script() == plot.script())
+        throw ParamError(at + "/file", "'" + plot.file + "' would share its gnuplot script '" + plot.script() + "' with " +
+                                           earlier + "; give one of them another name");
+    }
+    if (entry.contains("title")) plot.title = text_of(entry["title"], at + "/title", "a title");
+    if (entry.contains("xlabel")) plot.xlabel = text_of(entry["xlabel"], at + "/xlabel", "an axis label");
+    if (entry.contains("ylabel")) plot.ylabel = text_of(entry["ylabel"], at + "/ylabel", "an axis label");
+    if (entry.contains("from")) plot.from = seconds_of(entry["from"], at + "/from");
+    if (entry.contains("to")) plot.to = seconds_of(entry["to"], at + "/to");
+    if (plot.from && plot.to && !(*plot.from < *plot.to))
+      throw ParamError(at + "/to", "expected to > from (" + num(*plot.from) + " s), got " + num(*plot.to) + " s");
+    const bool given = entry.contains("signals");
+    if (given) {
+      const nlohmann::json& list = entry["signals"];
+      if (!list.is_array())
+        throw ParamError(at + "/signals", "expected an array of column names of this scope, got " + got(list),
+                         "param.type");
+      if (list.empty()) throw ParamError(at + "/signals", "expected at least one column name, got an empty array");
+      for (std::size_t k = 0; k < list.size(); ++k) {
+        const std::string name = text_of(list[k], at + "/signals/" + std::to_string(k), "a column name");
+        if (std::find(plot.signals.begin(), plot.signals.end(), name) != plot.signals.end())
+          throw ParamError(at + "/signals/" + std::to_string(k), "expected each column once, got '" + name + "' twice");
+        plot.signals.push_back(name);
+      }
+    }
+    signals_given.push_back(given);
+    plots.push_back(std::move(plot));
+  }
+  return plots;
+}
 }  // namespace
+
+bool ScopePlot::svg() const { return ends_with(file, ".svg"); }
+
+std::string ScopePlot::script() const { return file.substr(0, file.size() - 4) + ".gp"; }
 
 Scope::Scope(const BlockConfig& config) {
   const Params& params = config.params;
@@ -36,6 +184,7 @@ Scope::Scope(const BlockConfig& config) {
     }
   }
   for (int i = 1; i <= n; ++i) add_input("u" + std::to_string(i));
+  if (params.has("plots")) plots_ = parse_plots(params.json("plots"), config.id, plot_signals_given_);
 
   if (params.has("period")) {
     const double period = params.number("period");
@@ -63,6 +212,26 @@ void Scope::resolve_widths(std::span<const int> input_widths) {
       for (int e = 0; e < w; ++e) columns_.push_back(labels_[i] + "[" + std::to_string(e) + "]");
     }
   }
+  for (std::size_t p = 0; p < plots_.size(); ++p) {
+    ScopePlot& plot = plots_[p];
+    if (!plot_signals_given_[p]) {
+      plot.signals = columns_;
+      continue;
+    }
+    for (std::size_t k = 0; k < plot.signals.size(); ++k) {
+      if (std::find(columns_.begin(), columns_.end(), plot.signals[k]) != columns_.end()) continue;
+      std::string known;
+      for (const auto& c : columns_) {
+        if (known.size() > 200) {
+          known += ", ...";
+          break;
+        }
+        known += (known.empty() ? "" : ", ") + c;
+      }
+      throw ParamError("plots/" + std::to_string(p) + "/signals/" + std::to_string(k),
+                       "expected a column of this scope (" + known + "), got '" + plot.signals[k] + "'");
+    }
+  }
 }
 
 void Scope::output(const BlockContext& /*ctx*/) const {}
@@ -75,7 +244,9 @@ void register_scope(Registry& registry) {
       "Records its inputs for the observers (memory, CSV files), one column per element, named by "
       "`labels` or by the signal's source (\"block.port\", \"block.port[i]\" for vectors). Without "
       "`period` it records at every major step, t = 0 and t_end included; with it, at t = offset + "
-      "k period (s) below t_end. At most 100 000 columns.";
+      "k period (s) below t_end. At most 100 000 columns. Each entry of `plots` is an image of the "
+      "recorded signals: `blockflow run` writes a gnuplot script for it beside the CSV and, when gnuplot is "
+      "installed, renders the PNG or SVG.";
   info.inputs = {{"u1 ... un", "any", "signals to record"}};
   info.outputs = {};
   info.params = {param("period", ParamType::Number)
@@ -95,7 +266,12 @@ void register_scope(Registry& registry) {
                      .doc("number of inputs; absent: the highest connected uN"),
                  param("labels", ParamType::Strings)
                      .optional()
-                     .doc("one column name per input; absent: the source of each input")};
+                     .doc("one column name per input; absent: the source of each input"),
+                 param("plots", ParamType::Any)
+                     .optional()
+                     .doc("images that `blockflow run` renders with gnuplot beside the CSV: an array of "
+                          "{\"file\": \"name.png\" or \"name.svg\", \"title\", \"from\", \"to\" (s), "
+                          "\"signals\" (column names), \"xlabel\", \"ylabel\"} (docs/diagram-format.md, Plots)")};
   info.factory = make_factory<Scope>();
   registry.add(std::move(info));
 }
