@@ -1,5 +1,5 @@
 // blockflow: run, check and inspect block diagrams.
-//   blockflow run D [--out DIR] [--set NAME=VALUE]... [--t-end T]
+//   blockflow run D [--out DIR] [--set NAME=VALUE]... [--t-end T] [--no-plots]
 //   blockflow validate D [--set ...]
 //   blockflow blocks [TYPE]
 //   blockflow graph D
@@ -28,6 +28,7 @@
 #include "blockflow/registry.h"
 #include "blockflow/simulator.h"
 #include "blockflow/version.h"
+#include "plots.h"
 #include "test_command.h"
 
 namespace bf = blockflow;
@@ -40,6 +41,21 @@ bf::Simulator* g_running = nullptr;
 
 extern "C" void on_signal(int) {
   if (g_running) g_running->request_stop();
+}
+
+// Set by SIGINT/SIGTERM while the plots are rendered: the running gnuplot is stopped.
+volatile std::sig_atomic_t g_plot_stop = 0;
+
+extern "C" void on_plot_signal(int) { g_plot_stop = 1; }
+
+// Without SA_RESTART, so that waiting for gnuplot's output returns and can stop it.
+void set_plot_signal_handler(bool on) {
+  struct sigaction sa {};
+  sa.sa_handler = on ? on_plot_signal : SIG_DFL;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
 }
 
 void print_diagnostics(const bf::DiagramError& e, const std::string& source) {
@@ -92,6 +108,7 @@ std::unique_ptr<bf::Diagram> load_and_build(const Common& c, Blocks& b, bf::Diag
   } catch (const bf::DiagramError& e) {
     all.append(e.diagnostics());
   }
+  if (diagram) bf::cli::collect_plots(*diagram, spec, all);  // two scopes' plots writing one file
   all.throw_if_any();
   return diagram;
 }
@@ -116,7 +133,7 @@ std::string seconds_text(double s) {
   return buf;
 }
 
-int cmd_run(const Common& c, const std::string& out_opt, bool quiet) {
+int cmd_run(const Common& c, const std::string& out_opt, bool quiet, bool no_plots) {
   Blocks blocks(c.plugins);
   bf::DiagramSpec spec;
   std::unique_ptr<bf::Diagram> diagram;
@@ -212,6 +229,18 @@ int cmd_run(const Common& c, const std::string& out_opt, bool quiet) {
   if (!error.empty()) summary["error"] = error;
   try {
     csv.commit();  // every row written is a finished step, also after a failure
+  } catch (const bf::RunError& e) {
+    std::fprintf(stderr, "%s\n", e.format().c_str());
+    return kExitRun;
+  }
+  // Plots only read committed CSVs; a plot that fails is a warning, never a failed run.
+  bf::Diagnostics ignored;  // load_and_build reported these already
+  const auto plot_jobs = bf::cli::collect_plots(*diagram, spec, ignored);
+  g_plot_stop = 0;
+  set_plot_signal_handler(true);
+  summary["plots"] = bf::cli::make_plots(plot_jobs, out, spec.name, {!no_plots, code == kExitOk}, &g_plot_stop);
+  set_plot_signal_handler(false);
+  try {
     write_file_atomically(out / "summary.json", summary.dump(2) + "\n");
   } catch (const bf::RunError& e) {
     std::fprintf(stderr, "%s\n", e.format().c_str());
@@ -426,6 +455,7 @@ int main(int argc, char** argv) {
   Common run_c, val_c, graph_c;
   std::string out;
   bool quiet = false;
+  bool no_plots = false;
   auto add_common = [](CLI::App* sub, Common& c) {
     sub->add_option("diagram", c.diagram, "diagram file (.json)")->required();
     sub->add_option("--set", c.sets, "override a parameter: NAME=VALUE (diagram parameter), BLOCK.PARAM=VALUE, or simulation.KEY=VALUE")
@@ -440,6 +470,7 @@ int main(int argc, char** argv) {
   add_common(run, run_c);
   run->add_option("--out", out, "output folder (default out/<diagram name>/)");
   run->add_flag("-q,--quiet", quiet, "print nothing on success");
+  run->add_flag("--no-plots", no_plots, "write no plot scripts and render no images (a scope's plots parameter)");
   auto* validate = app.add_subcommand("validate", "check a diagram as run would, without running it");
   add_common(validate, val_c);
   std::string type;
@@ -478,7 +509,7 @@ int main(int argc, char** argv) {
   spdlog::set_default_logger(logger);
   spdlog::set_level(verbose ? spdlog::level::debug : spdlog::level::warn);
   try {
-    if (*run) return cmd_run(run_c, out, quiet);
+    if (*run) return cmd_run(run_c, out, quiet, no_plots);
     if (*validate) return cmd_validate(val_c);
     if (*blocks) return cmd_blocks(type, markdown, blocks_plugins);
     if (*plugins) return cmd_plugins(plugin_paths);
