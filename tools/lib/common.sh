@@ -10,6 +10,7 @@ BLOCKFLOW_PACKAGES=(
   libspdlog-dev             # logging
   libcli11-dev              # command-line parsing
   libgtest-dev              # tests
+  gnuplot-nox               # the scopes' plots (PNG through pngcairo, SVG); runs work without it
 )
 
 blockflow_say() { printf 'blockflow: %s\n' "$*" >&2; }
