@@ -197,3 +197,22 @@ TEST(Diagnostics, EnormousPortCountIsRefused) {
 }
 }  // namespace
 }  // namespace blockflow::testing
+
+namespace blockflow::testing {
+namespace {
+
+// A message may quote a file's bytes (a parse error's "last read: ..."): what reaches the
+// terminal is text, with well-formed UTF-8 kept and everything else as \xNN.
+TEST(Diagnostics, FormatEscapesBytesThatAreNotText) {
+  EXPECT_EQ(printable_text("plain ascii"), "plain ascii");
+  EXPECT_EQ(printable_text("J \xe2\x8a\x99 X, \xc3\xa9"), "J \xe2\x8a\x99 X, \xc3\xa9");  // ⊙, é kept
+  EXPECT_EQ(printable_text(std::string("a\x89PNG\r\n\x1a\0b", 10)), "a\\x89PNG\\x0d\\x0a\\x1a\\x00b");
+  EXPECT_EQ(printable_text("\xc0\xaf"), "\\xc0\\xaf");          // overlong '/'
+  EXPECT_EQ(printable_text("\xed\xa0\x80"), "\\xed\\xa0\\x80");  // a surrogate
+  EXPECT_EQ(printable_text("\xe2\x8a"), "\\xe2\\x8a");          // cut short
+  Diagnostic d{"json.parse", "/a\x01", "bad \xff byte", 3};
+  EXPECT_EQ(d.format(), "error[json.parse] /a\\x01: bad \\xff byte (line 3)");
+}
+
+}  // namespace
+}  // namespace blockflow::testing

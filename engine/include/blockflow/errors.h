@@ -10,9 +10,14 @@
 // meet its tolerance) is a RunError and exit code 3.
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace blockflow {
+
+// The text with every byte that is not printable ASCII or part of well-formed UTF-8 written as
+// \xNN: messages may quote a file's bytes, and a terminal or a log must not get them raw.
+std::string printable_text(std::string_view text);
 
 struct Diagnostic {
   std::string id;       // e.g. "connect.width"
@@ -20,7 +25,8 @@ struct Diagnostic {
   std::string message;  // what is wrong; what was expected
   int line = 0;         // 1-based line in the diagram file, 0 when unknown
 
-  std::string format() const;  // "error[id] pointer: message (line N)"
+  // "error[id] pointer: message (line N)", with bytes that are not printable text escaped
+  std::string format() const;
 };
 
 class DiagramError : public std::runtime_error {
@@ -66,7 +72,7 @@ class RunError : public std::runtime_error {
   RunError(std::string id, const std::string& message)
       : std::runtime_error(message), id_(std::move(id)) {}
   const std::string& id() const { return id_; }
-  std::string format() const { return "error[" + id_ + "] " + what(); }
+  std::string format() const { return "error[" + id_ + "] " + printable_text(what()); }
 
  private:
   std::string id_;
