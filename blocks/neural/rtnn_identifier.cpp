@@ -77,13 +77,20 @@ void RtnnIdentifier::output(const BlockContext& ctx) const {
   Xf = st.net.J.array() * st.X.array();
   if (linear_prediction_) {
     vf.noalias() = st.net.C * Xf;
-    Eigen::Map<Eigen::MatrixXd>(g.data(), sh.L, sh.M).noalias() = st.net.C * st.net.B;
+    Xf.setOnes();  // g = C diag(1) B
   } else {
     Xf = Xf.array().tanh();
     vf.noalias() = st.net.C * Xf;
     Xf = 1.0 - Xf.array().square();
-    Eigen::Map<Eigen::MatrixXd>(g.data(), sh.L, sh.M).noalias() = st.net.C * Xf.asDiagonal() * st.net.B;
   }
+  // g = C diag(Xf) B, summed by hand: an Eigen product of three dynamic matrices would
+  // allocate a temporary in the step loop.
+  for (int m = 0; m < sh.M; ++m)
+    for (int l = 0; l < sh.L; ++l) {
+      double sum = 0.0;
+      for (int n = 0; n < sh.N; ++n) sum += st.net.C(l, n) * Xf(n) * st.net.B(n, m);
+      g[l + sh.L * m] = sum;
+    }
 }
 
 void RtnnIdentifier::update(const BlockContext& ctx, Vector xd) const {
