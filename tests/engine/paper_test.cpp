@@ -124,3 +124,30 @@ TEST(Paper, EveryNetworksJStaysInsideTheUnitCircleFor500Seconds) {
 
 }  // namespace
 }  // namespace blockflow::testing
+
+namespace blockflow::testing {
+namespace {
+
+MemoryRecorder::Trace run_fig1(int seed) {
+  LoadOptions opt;
+  opt.overrides.push_back({"seed", seed});
+  opt.t_end = 20.0;
+  DiagramSpec spec = load_diagram_file(std::string(BLOCKFLOW_SOURCE_DIR) + "/diagrams/fig1_direct.json", opt);
+  auto d = build_diagram(spec, builtin_registry());
+  Simulator sim(*d, spec.simulation);
+  MemoryRecorder rec;
+  sim.add_observer(&rec);
+  sim.run();
+  return rec.trace("tracking");
+}
+
+// The same diagram and seed: bit-identical; another seed: other initial weights, another run.
+TEST(Paper, SameSeedIsBitIdenticalAndAnotherSeedIsNot) {
+  const auto a = run_fig1(3), b = run_fig1(3), c = run_fig1(4);
+  ASSERT_EQ(a.rows.size(), 2000u);
+  EXPECT_EQ(a.rows, b.rows);
+  EXPECT_NE(a.rows, c.rows);
+}
+
+}  // namespace
+}  // namespace blockflow::testing
