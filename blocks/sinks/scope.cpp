@@ -14,24 +14,7 @@ constexpr long long kMaxColumns = 100'000;
 
 constexpr const char* kPlotKeys = "file, title, from, to, signals, xlabel, ylabel";
 
-// "number 2", "string \"a.png\"", "array of 3 elements": what a message says it got.
-std::string got(const nlohmann::json& v) {
-  switch (v.type()) {
-    case nlohmann::json::value_t::null: return "null";
-    case nlohmann::json::value_t::boolean: return std::string("boolean ") + (v.get<bool>() ? "true" : "false");
-    case nlohmann::json::value_t::number_integer:
-    case nlohmann::json::value_t::number_unsigned:
-    case nlohmann::json::value_t::number_float: return "number " + v.dump();
-    case nlohmann::json::value_t::string: {
-      std::string text = v.get<std::string>();
-      if (text.size() > 40) text = text.substr(0, 40) + "...";
-      return "string " + nlohmann::json(text).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-    }
-    case nlohmann::json::value_t::array: return "array of " + std::to_string(v.size()) + " elements";
-    case nlohmann::json::value_t::object: return "object";
-    default: return "value";
-  }
-}
+std::string got(const nlohmann::json& v) { return describe_json(v); }
 
 // A key as one token of a JSON pointer (RFC 6901).
 std::string pointer_token(const std::string& key) {

@@ -19,24 +19,6 @@ std::string num(double v) {
   return os.str();
 }
 
-// "number -1", "string \"NaN\"", "array of 3 elements", ...
-std::string describe_json(const nlohmann::json& v) {
-  switch (v.type()) {
-    case nlohmann::json::value_t::null: return "null";
-    case nlohmann::json::value_t::boolean: return std::string("boolean ") + (v.get<bool>() ? "true" : "false");
-    case nlohmann::json::value_t::number_integer:
-    case nlohmann::json::value_t::number_unsigned:
-    case nlohmann::json::value_t::number_float: return "number " + v.dump();
-    case nlohmann::json::value_t::string: {
-      std::string s = v.get<std::string>();
-      if (s.size() > 40) s = s.substr(0, 40) + "...";
-      return "string " + nlohmann::json(s).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-    }
-    case nlohmann::json::value_t::array: return "array of " + std::to_string(v.size()) + " elements";
-    case nlohmann::json::value_t::object: return "object";
-    default: return "value";
-  }
-}
 
 std::string check_element(const Constraint& c, double x) {
   if (!std::isfinite(x)) return "a finite number";
@@ -83,6 +65,25 @@ std::string Constraint::describe() const {
     s = std::string(max_exclusive ? "< " : "<= ") + num(*max);
   }
   return s;
+}
+
+// "number -1", "string \"NaN\"", "array of 3 elements", ...
+std::string describe_json(const nlohmann::json& v) {
+  switch (v.type()) {
+    case nlohmann::json::value_t::null: return "null";
+    case nlohmann::json::value_t::boolean: return std::string("boolean ") + (v.get<bool>() ? "true" : "false");
+    case nlohmann::json::value_t::number_integer:
+    case nlohmann::json::value_t::number_unsigned:
+    case nlohmann::json::value_t::number_float: return "number " + v.dump();
+    case nlohmann::json::value_t::string: {
+      std::string s = v.get<std::string>();
+      if (s.size() > 40) s = s.substr(0, 40) + "...";
+      return "string " + nlohmann::json(s).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+    }
+    case nlohmann::json::value_t::array: return "array of " + std::to_string(v.size()) + " elements";
+    case nlohmann::json::value_t::object: return "object";
+    default: return "value";
+  }
 }
 
 std::string check_param_value(const ParamSpec& spec, const nlohmann::json& v) {

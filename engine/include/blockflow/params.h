@@ -75,6 +75,9 @@ class ParamBuilder {
 };
 inline ParamBuilder param(std::string name, ParamType type) { return ParamBuilder(std::move(name), type); }
 
+// What a message says it got: "number -1", "string \"NaN\"", "array of 3 elements", ...
+std::string describe_json(const nlohmann::json& value);
+
 // Checks one JSON value against a spec. Returns an empty string when it is valid, otherwise the
 // message ("expected number > 0, got -1").
 std::string check_param_value(const ParamSpec& spec, const nlohmann::json& value);
