@@ -37,3 +37,10 @@ add_test(NAME plugin.install_build_and_run_example
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/plugin_install_test.sh ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR})
 set_tests_properties(plugin.install_build_and_run_example PROPERTIES TIMEOUT 300)
+
+# The step loop allocates nothing: its own binary, because it replaces the global operator new to
+# count calls; it runs every diagram under diagrams/ (found when it runs).
+add_executable(blockflow_alloc_tests alloc/step_alloc_test.cpp)
+target_link_libraries(blockflow_alloc_tests PRIVATE blockflow_blocks blockflow_engine GTest::gtest GTest::gtest_main)
+target_compile_definitions(blockflow_alloc_tests PRIVATE BLOCKFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(blockflow_alloc_tests DISCOVERY_TIMEOUT 60)

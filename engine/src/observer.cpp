@@ -1,5 +1,6 @@
 #include "blockflow/observer.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <stdexcept>
@@ -51,6 +52,12 @@ CsvObserver::CsvObserver(std::filesystem::path dir) : dir_(std::move(dir)) {}
 CsvObserver::~CsvObserver() { discard(); }
 
 void CsvObserver::on_start(const Diagram& diagram) {
+  // The longest line a row can make, so that on_record never grows line_: every value at most
+  // 24 characters in shortest round-trip form ("-2.2250738585072014e-308") and its comma.
+  constexpr std::size_t kMaxNumberChars = 24;
+  std::size_t widest = 0;
+  for (const auto& r : diagram.recorders()) widest = std::max(widest, r.columns.size());
+  line_.reserve((widest + 1) * (kMaxNumberChars + 1) + 1);
   std::error_code ec;
   std::filesystem::create_directories(dir_, ec);
   if (ec) throw RunError("output.io", "cannot create the output folder " + dir_.string() + ": " + ec.message());
@@ -70,7 +77,7 @@ void CsvObserver::on_start(const Diagram& diagram) {
 }
 
 void CsvObserver::on_record(int recorder, double t, std::span<const double> row) {
-  // Appends without allocating once line_ has grown to the widest row.
+  // Appends within the capacity reserved in on_start: no allocation while time runs.
   line_.clear();
   char buf[32];
   auto put = [&](double v) {

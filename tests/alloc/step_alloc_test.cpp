@@ -1,0 +1,168 @@
+// The step loop does no heap allocation. This binary replaces the global operator new (every
+// form) with one that counts while counting is switched on, and runs every diagram under
+// diagrams/ -- found when the test runs, so a diagram added later is covered without a change
+// here -- the way `blockflow run` does (the diagram's plugins loaded, CSV files written to a
+// temporary folder): a first, short advance_to lets every buffer reach its size, then counting
+// covers advance_to(t_end), outputs, solver stages, updates and observers included.
+#include <execinfo.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <new>
+#include <string>
+#include <vector>
+
+#include "blockflow/diagram_builder.h"
+#include "blockflow/observer.h"
+#include "blockflow/plugin_loader.h"
+#include "blockflow/registry.h"
+#include "blockflow/simulator.h"
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long long> g_allocations{0};
+bool g_backtraces = false;  // BLOCKFLOW_ALLOC_BACKTRACE=1: print where each counted call came from
+
+void* counted(std::size_t n, std::size_t align = 0) noexcept {
+  if (g_counting.load(std::memory_order_relaxed)) {
+    g_allocations.fetch_add(1, std::memory_order_relaxed);
+    if (g_backtraces) {
+      g_counting = false;  // backtrace() may allocate the first time
+      void* frames[32];
+      const int depth = backtrace(frames, 32);
+      std::fprintf(stderr, "operator new(%zu) in the step loop:\n", n);
+      backtrace_symbols_fd(frames, depth, 2);
+      g_counting = true;
+    }
+  }
+  if (n == 0) n = 1;
+  if (align <= alignof(std::max_align_t)) return std::malloc(n);
+  return std::aligned_alloc(align, (n + align - 1) / align * align);
+}
+void* counted_or_throw(std::size_t n, std::size_t align = 0) {
+  if (void* p = counted(n, align)) return p;
+  throw std::bad_alloc();
+}
+}  // namespace
+
+void* operator new(std::size_t n) { return counted_or_throw(n); }
+void* operator new[](std::size_t n) { return counted_or_throw(n); }
+void* operator new(std::size_t n, std::align_val_t a) { return counted_or_throw(n, static_cast<std::size_t>(a)); }
+void* operator new[](std::size_t n, std::align_val_t a) { return counted_or_throw(n, static_cast<std::size_t>(a)); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return counted(n); }
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return counted(n); }
+void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
+  return counted(n, static_cast<std::size_t>(a));
+}
+void* operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
+  return counted(n, static_cast<std::size_t>(a));
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
+
+namespace bf = blockflow;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Counts the operator new calls made by f.
+template <class F>
+long long allocations_in(F&& f) {
+  g_allocations = 0;
+  g_counting = true;
+  try {
+    f();
+  } catch (...) {
+    g_counting = false;
+    throw;
+  }
+  g_counting = false;
+  return g_allocations.load();
+}
+
+// Every *.json under diagrams/, skipping the golden folders named "expected" (as blockflow test does).
+std::vector<fs::path> diagram_files() {
+  std::vector<fs::path> found;
+  const fs::path root = fs::path(BLOCKFLOW_SOURCE_DIR) / "diagrams";
+  for (auto it = fs::recursive_directory_iterator(root); it != fs::recursive_directory_iterator(); ++it) {
+    if (it->is_directory() && it->path().filename() == "expected") {
+      it.disable_recursion_pending();
+      continue;
+    }
+    if (it->is_regular_file() && it->path().extension() == ".json") found.push_back(it->path());
+  }
+  std::sort(found.begin(), found.end());
+  return found;
+}
+
+std::vector<double>* volatile g_vector_sink;
+double* volatile g_array_sink;
+
+TEST(AllocationCounter, counts_operator_new) {
+  const long long n = allocations_in([] {
+    g_vector_sink = new std::vector<double>(10);  // the vector and its buffer
+    g_array_sink = new double[5];
+  });
+  delete g_vector_sink;
+  delete[] g_array_sink;
+  EXPECT_EQ(n, 3);
+}
+
+TEST(StepLoop, allocates_nothing_after_the_first_step_in_any_diagram) {
+  g_backtraces = std::getenv("BLOCKFLOW_ALLOC_BACKTRACE") != nullptr;
+  const std::vector<fs::path> files = diagram_files();
+  ASSERT_FALSE(files.empty()) << "no diagrams under " << BLOCKFLOW_SOURCE_DIR << "/diagrams";
+  const fs::path out = fs::temp_directory_path() / ("blockflow_alloc_test_" + std::to_string(getpid()));
+  for (const fs::path& file : files) {
+    SCOPED_TRACE(file.string());
+    bf::Registry registry;
+    bf::register_builtin_blocks(registry);
+    bf::PluginLoader loader(registry);
+    bf::LoadOptions options;
+    options.defer_errors = true;
+    bf::DiagramSpec spec;
+    std::unique_ptr<bf::Diagram> diagram;
+    try {
+      spec = bf::load_diagram_file(file, options);
+      bf::Diagnostics problems;
+      for (const auto& p : spec.plugins) loader.load(p, problems);
+      problems.throw_if_any();
+      diagram = bf::build_diagram(spec, registry);
+    } catch (const bf::DiagramError& e) {
+      ADD_FAILURE() << "does not build, so its step loop cannot be checked: " << e.what();
+      continue;
+    }
+    bf::CsvObserver csv(out / spec.name);
+    bf::Simulator sim(*diagram, spec.simulation);
+    sim.add_observer(&csv);
+    const double t_end = spec.simulation.t_end;
+    sim.advance_to(1e-6 * t_end);  // the first step: buffers reach their size
+    const long long first = sim.major_steps();
+    const long long n = allocations_in([&] { sim.advance_to(t_end); });
+    EXPECT_EQ(n, 0) << n << " operator new calls in " << sim.major_steps() - first
+                    << " major steps after the first (BLOCKFLOW_ALLOC_BACKTRACE=1 prints where)";
+    EXPECT_EQ(sim.context().t, t_end);
+    csv.commit();
+    std::printf("%-50s %8lld major steps, %lld allocations after the first step\n", file.string().c_str(),
+                sim.major_steps() - first, n);
+  }
+  std::error_code ec;
+  fs::remove_all(out, ec);
+}
+
+}  // namespace
