@@ -10,6 +10,14 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(BLOCKFLOW_BUILD_TESTS "Build the test suite" ON)
+# The benchmarks (bench/, Google Benchmark, run by tools/bench) measure optimised code only, so
+# they are built by default in Release builds and not otherwise.
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  set(BLOCKFLOW_BENCH_DEFAULT ON)
+else()
+  set(BLOCKFLOW_BENCH_DEFAULT OFF)
+endif()
+option(BLOCKFLOW_BUILD_BENCH "Build the benchmarks (needs Google Benchmark, libbenchmark-dev)" ${BLOCKFLOW_BENCH_DEFAULT})
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.11 REQUIRED)
@@ -83,6 +91,12 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/blockflowConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/blockflowConfigVersion.cmake
               cmake/blockflowPlugin.cmake
         DESTINATION ${BLOCKFLOW_CMAKE_DIR})
+
+# The hand-written baselines are built for the tests as well as for the benchmarks: the tests check
+# that each computes what the engine computes.
+if(BLOCKFLOW_BUILD_TESTS OR BLOCKFLOW_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 
 if(BLOCKFLOW_BUILD_TESTS)
   enable_testing()

@@ -5,10 +5,11 @@ add_subdirectory(plugins)  # sets BLOCKFLOW_TEST_PLUGIN_DIR, BLOCKFLOW_TEST_PLUG
 
 # One executable for the unit and engine tests keeps link time low on small CI machines;
 # ctest still lists every test case separately.
-file(GLOB BLOCKFLOW_TEST_SOURCES CONFIGURE_DEPENDS unit/*.cpp engine/*.cpp support/*.cpp)
+file(GLOB BLOCKFLOW_TEST_SOURCES CONFIGURE_DEPENDS unit/*.cpp engine/*.cpp support/*.cpp bench/*.cpp)
 add_executable(blockflow_tests ${BLOCKFLOW_TEST_SOURCES})
 target_include_directories(blockflow_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(blockflow_tests PRIVATE blockflow_blocks blockflow_engine GTest::gtest GTest::gtest_main)
+target_link_libraries(blockflow_tests PRIVATE blockflow_blocks blockflow_engine blockflow_baselines blockflow_bench_support
+                                              GTest::gtest GTest::gtest_main)
 target_compile_definitions(blockflow_tests PRIVATE
   BLOCKFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   BLOCKFLOW_CLI="$<TARGET_FILE:blockflow>")

@@ -1,0 +1,17 @@
+# Hand-written baselines (plain C++ and Eigen fixed-size types, no engine) and the engine side of
+# their comparison; both are also used by the tests, which check that the two compute the same.
+add_library(blockflow_baselines STATIC baseline_open_loop.cpp)
+target_include_directories(blockflow_baselines PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(blockflow_baselines PUBLIC Eigen3::Eigen)
+
+add_library(blockflow_bench_support STATIC engine_runs.cpp)
+target_include_directories(blockflow_bench_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(blockflow_bench_support PUBLIC blockflow_blocks blockflow_engine)
+target_compile_definitions(blockflow_bench_support PRIVATE BLOCKFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+if(BLOCKFLOW_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  file(GLOB BLOCKFLOW_BENCH_SOURCES CONFIGURE_DEPENDS bench_*.cpp)
+  add_executable(blockflow_bench ${BLOCKFLOW_BENCH_SOURCES})
+  target_link_libraries(blockflow_bench PRIVATE blockflow_baselines blockflow_bench_support benchmark::benchmark)
+endif()

@@ -1,0 +1,48 @@
+// (a) The open-loop plant: diagrams/dc_motor_open_loop.json run by the engine, against the same
+// maths written by hand (baseline_open_loop.cpp). 500 s at Tm = 0.01 s, 10 RK4 steps per Tm.
+// Each iteration is one whole run from t = 0: the engine's includes making the Simulator (the
+// Context, the solver's buffers); the parse and build of the file are outside (see
+// bench_parse_build.cpp). Both write one row per Tm into memory allocated in the iteration.
+#include <benchmark/benchmark.h>
+
+#include "baseline_open_loop.h"
+#include "engine_runs.h"
+
+namespace blockflow::bench {
+namespace {
+
+const LoadedDiagram& open_loop() {
+  static const LoadedDiagram d = load_diagram(source_dir() / "diagrams/dc_motor_open_loop.json");
+  return d;
+}
+
+void open_loop_engine(benchmark::State& state) {
+  const LoadedDiagram& d = open_loop();
+  const long long rows = OpenLoopSettings{}.periods();
+  long long steps = 0;
+  for (auto _ : state) {
+    BufferObserver recorded(rows);
+    Simulator sim(*d.diagram, d.spec.simulation);
+    sim.add_observer(&recorded);
+    sim.run();
+    benchmark::DoNotOptimize(recorded.rows(0).data());
+    steps = sim.steps();
+  }
+  state.counters["steps"] = static_cast<double>(steps);
+}
+
+void open_loop_baseline(benchmark::State& state) {
+  const OpenLoopSettings s;
+  for (auto _ : state) {
+    std::vector<double> rows(static_cast<std::size_t>(3 * s.periods()));
+    run_open_loop_baseline(s, rows.data());
+    benchmark::DoNotOptimize(rows.data());
+  }
+  state.counters["steps"] = static_cast<double>(s.periods() * s.nsub);
+}
+
+BENCHMARK(open_loop_engine)->Name("open_loop/engine")->Unit(benchmark::kMillisecond);
+BENCHMARK(open_loop_baseline)->Name("open_loop/baseline")->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace blockflow::bench
