@@ -46,6 +46,13 @@ target_include_directories(blockflow_engine PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # The public headers use C++20 (<span>); consumers of the installed package inherit it.
 target_compile_features(blockflow_engine PUBLIC cxx_std_20)
+# A shared library's functions may be interposed by default, so the compiler calls even the
+# engine's own helpers through the PLT and never inlines them into the step loop. Nothing
+# interposes them; say so.
+target_compile_options(blockflow_engine PRIVATE -fno-semantic-interposition)
+# The fixed-step solvers' loops run over a few states just written one by one by the blocks:
+# vector loads of them stall on store forwarding and cost more than the arithmetic they save.
+set_source_files_properties(engine/src/solvers/fixed_step.cpp PROPERTIES COMPILE_OPTIONS -fno-tree-vectorize)
 target_link_libraries(blockflow_engine PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
                                         PRIVATE spdlog::spdlog ${CMAKE_DL_LIBS})
 # EXPORT_NAME: the installed package spells the target blockflow::engine, like the alias here.

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <sstream>
 
@@ -10,6 +12,8 @@
 namespace blockflow {
 
 namespace {
+constexpr std::uint64_t kExponentBits = 0x7ff0000000000000ULL;  // all ones: inf or NaN
+
 std::string time_text(double t) {
   std::ostringstream os;
   os.precision(12);
@@ -18,20 +22,20 @@ std::string time_text(double t) {
 }
 }  // namespace
 
-// The diagram as an ODE for the solver: outputs of the continuous blocks at (t, x), with every
-// discrete output held, then the derivatives of the blocks with continuous state.
-class Simulator::Derivatives : public OdeSystem {
+// The diagram as an ODE for the solver: outputs of the continuous blocks a stage reads, at
+// (t, x), with every discrete output held, then the derivatives of the blocks with continuous
+// state.
+class Simulator::Derivatives final : public OdeSystem {
  public:
   explicit Derivatives(Simulator& s) : s_(s) {}
   void derivatives(double t, const Eigen::VectorXd& x, Eigen::VectorXd& xdot) override {
-    s_.compute_outputs(s_.continuous_blocks_, t, x.data());
-    const Diagram& d = s_.diagram_;
+    if (!s_.stage_calls_.empty()) s_.compute_outputs(s_.stage_calls_, t, x.data());
     double* signals = s_.context_.signals.data();
     const double* xd = s_.context_.xd.data();
     double* work = s_.context_.work.data();
-    for (int b : s_.stateful_blocks_) {
-      const BlockLayout& L = d.layout(b);
-      d.block(b).derivatives(BlockContext(t, signals, L, x.data(), xd, work), Vector(xdot.data() + L.x_offset, L.x_size));
+    for (const Call& c : s_.stateful_calls_) {
+      const BlockLayout& L = *c.layout;
+      c.block->derivatives(BlockContext(t, signals, L, x.data(), xd, work), Vector(xdot.data() + L.x_offset, L.x_size));
     }
   }
 
@@ -48,24 +52,38 @@ Simulator::Simulator(const Diagram& diagram, SimulationSettings settings)
   solver_ = make_solver(settings_);
   solver_->resize(diagram_.continuous_state_size());
   derivatives_ = std::make_unique<Derivatives>(*this);
-  for (int b : diagram_.execution_order())
-    if (diagram_.rate_of(b) == kRateContinuous) continuous_blocks_.push_back(b);
-  for (int b = 0; b < diagram_.num_blocks(); ++b) {
-    if (diagram_.layout(b).x_size > 0) stateful_blocks_.push_back(b);
-    if (diagram_.layout(b).xd_size > 0) update_blocks_.push_back(b);
+  const int n = diagram_.num_blocks();
+  calls_.resize(n);
+  for (int b = 0; b < n; ++b) {
+    const BlockLayout& L = diagram_.layout(b);
+    Call& c = calls_[b];
+    c.block = &diagram_.block(b);
+    c.layout = &L;
+    c.outputs_begin = c.outputs_end = 0;
+    for (std::size_t p = 0; p < L.output_offset.size(); ++p) {
+      c.outputs_begin = p == 0 ? L.output_offset[p] : std::min(c.outputs_begin, L.output_offset[p]);
+      c.outputs_end = std::max(c.outputs_end, L.output_offset[p] + L.output_width[p]);
+    }
+    if (L.x_size > 0) stateful_blocks_.push_back(b);
+    if (L.xd_size > 0) update_blocks_.push_back(b);
   }
-  due_now_.reserve(diagram_.num_blocks());
+  for (int b : diagram_.execution_order()) {
+    order_calls_.push_back(calls_[b]);
+    order_rates_.push_back(diagram_.rate_of(b));
+  }
+  for (int b : stateful_blocks_) stateful_calls_.push_back(calls_[b]);
+  plan_skipped_work();
   rate_hit_.assign(diagram_.rates().size(), 0);
   hits_.assign(diagram_.rates().size(), 0);
   std::size_t widest = 0;
   for (const auto& r : diagram_.recorders()) widest = std::max(widest, r.columns.size());
   row_.resize(widest);
   if (diagram_.base_period() > 0.0) {
-    const double n = std::ceil(settings_.t_end / diagram_.base_period() - 1e-9);
-    if (n > 9e15)
+    const double ticks = std::ceil(settings_.t_end / diagram_.base_period() - 1e-9);
+    if (ticks > 9e15)
       throw DiagramError("sim.value", "/simulation/t_end",
-                         "t_end / base tick is too many ticks (" + time_text(n) + "); shorten t_end or use longer periods");
-    end_tick_ = static_cast<long long>(n);
+                         "t_end / base tick is too many ticks (" + time_text(ticks) + "); shorten t_end or use longer periods");
+    end_tick_ = static_cast<long long>(ticks);
   }
   context_ = diagram_.make_context();
 }
@@ -74,11 +92,70 @@ Simulator::~Simulator() = default;
 
 void Simulator::add_observer(Observer* observer) { observers_.push_back(observer); }
 
-void Simulator::compute_outputs(const std::vector<int>& blocks, double t, const double* x) {
+// Which blocks a solver stage and a major step between hits must compute (simulator.h). Both
+// walk the connections backwards from the blocks whose inputs are read then.
+void Simulator::plan_skipped_work() {
+  const int n = diagram_.num_blocks();
+  std::vector<std::vector<int>> drivers(n);
+  for (const Connection& c : diagram_.connections()) drivers[c.to_block].push_back(c.from_block);
+  auto mark_upstream = [&](std::vector<char>& marked, std::vector<int> todo, auto recomputed) {
+    while (!todo.empty()) {
+      const int b = todo.back();
+      todo.pop_back();
+      for (int d : drivers[b])
+        if (!marked[d] && recomputed(d)) {
+          marked[d] = 1;
+          todo.push_back(d);
+        }
+    }
+  };
+  const auto continuous = [&](int b) { return diagram_.rate_of(b) == kRateContinuous; };
+  const auto every_major_step = [&](int b) {
+    return diagram_.rate_of(b) == kRateContinuous || diagram_.rate_of(b) == kRateFixedInMinorStep;
+  };
+
+  // A stage reads the inputs of every block with continuous state; a stateful block that has
+  // a work area computes its own output too, since its derivatives may read what output() left.
+  std::vector<char> stage(n, 0);
+  for (int b : stateful_blocks_)
+    if (diagram_.layout(b).work_size > 0 && continuous(b)) stage[b] = 1;
+  mark_upstream(stage, stateful_blocks_, continuous);
+
+  // Between hits, the blocks due are the continuous and fixed-in-minor-step ones. Needed: the
+  // updated (discrete state), recorded, output-less and work-area blocks, the fixed-in-minor-step
+  // blocks whose held value a stage reads, and what feeds them.
+  std::vector<char> live(n, 0);
+  for (int b = 0; b < n; ++b) {
+    if (!every_major_step(b)) continue;
+    const BlockLayout& L = diagram_.layout(b);
+    if (L.xd_size > 0 || L.work_size > 0 || diagram_.block(b).num_outputs() == 0) live[b] = 1;
+  }
+  for (const Recorder& r : diagram_.recorders())
+    if (every_major_step(r.block)) live[r.block] = 1;
+  for (int b = 0; b < n; ++b)
+    if (stage[b] || diagram_.layout(b).x_size > 0)
+      for (int d : drivers[b])
+        if (diagram_.rate_of(d) == kRateFixedInMinorStep) live[d] = 1;
+  std::vector<int> roots;
+  for (int b = 0; b < n; ++b)
+    if (live[b]) roots.push_back(b);
+  mark_upstream(live, roots, every_major_step);
+
+  for (int b : diagram_.execution_order()) {
+    if (stage[b] && continuous(b)) stage_calls_.push_back(calls_[b]);
+    if (live[b]) between_calls_.push_back(calls_[b]);
+  }
+  for (int b : update_blocks_)
+    if (every_major_step(b)) between_updates_.push_back(calls_[b]);
+  for (std::size_t i = 0; i < diagram_.recorders().size(); ++i)
+    if (every_major_step(diagram_.recorders()[i].block)) between_recorders_.push_back(static_cast<int>(i));
+}
+
+void Simulator::compute_outputs(const std::vector<Call>& calls, double t, const double* x) {
   double* signals = context_.signals.data();
   const double* xd = context_.xd.data();
   double* work = context_.work.data();
-  for (int b : blocks) diagram_.block(b).output(BlockContext(t, signals, diagram_.layout(b), x, xd, work));
+  for (const Call& c : calls) c.block->output(BlockContext(t, signals, *c.layout, x, xd, work));
 }
 
 bool Simulator::due(int b) const {
@@ -87,22 +164,50 @@ bool Simulator::due(int b) const {
   return r != kRateConstant;  // continuous and fixed-in-minor-step: every major step
 }
 
-void Simulator::check_finite(const std::vector<int>& blocks) const {
-  const double* s = context_.signals.data();
-  for (int b : blocks) {
-    const BlockLayout& L = diagram_.layout(b);
-    for (std::size_t p = 0; p < L.output_offset.size(); ++p)
-      for (int e = 0; e < L.output_width[p]; ++e) {
-        const double v = s[L.output_offset[p] + e];
-        if (std::isfinite(v)) continue;
-        const Block& blk = diagram_.block(b);
-        std::string port = blk.output_port(static_cast<int>(p)).name;
-        if (L.output_width[p] > 1) port += "[" + std::to_string(e) + "]";
-        throw RunError("run.nonfinite", "block '" + blk.id() + "' (" + blk.type() + ") output " + port + " is " +
-                                            (std::isnan(v) ? "NaN" : "infinite") + " at t = " + time_text(context_.t) +
-                                            " s; the run stops here (outputs up to the previous step are kept)");
-      }
+// One pass over the block's outputs, which the builder lays out contiguously: a value is finite
+// when its exponent bits are not all ones. The message is made only when one is not.
+void Simulator::output_checked(const Call& c) {
+  double* signals = context_.signals.data();
+  c.block->output(BlockContext(context_.t, signals, *c.layout, context_.x.data(), context_.xd.data(), context_.work.data()));
+  std::uint64_t bad = 0;
+  for (int i = c.outputs_begin; i < c.outputs_end; ++i) {
+    std::uint64_t bits;
+    std::memcpy(&bits, signals + i, sizeof bits);
+    bad |= static_cast<std::uint64_t>((bits & kExponentBits) == kExponentBits);
   }
+  if (bad) report_nonfinite(c);
+}
+
+void Simulator::report_nonfinite(const Call& c) const {
+  const double* s = context_.signals.data();
+  const BlockLayout& L = *c.layout;
+  for (std::size_t p = 0; p < L.output_offset.size(); ++p)
+    for (int e = 0; e < L.output_width[p]; ++e) {
+      const double v = s[L.output_offset[p] + e];
+      if (std::isfinite(v)) continue;
+      const Block& blk = *c.block;
+      std::string port = blk.output_port(static_cast<int>(p)).name;
+      if (L.output_width[p] > 1) port += "[" + std::to_string(e) + "]";
+      throw RunError("run.nonfinite", "block '" + blk.id() + "' (" + blk.type() + ") output " + port + " is " +
+                                          (std::isnan(v) ? "NaN" : "infinite") + " at t = " + time_text(context_.t) +
+                                          " s; the run stops here (outputs up to the previous step are kept)");
+    }
+}
+
+void Simulator::update(const Call& c) {
+  const BlockLayout& L = *c.layout;
+  c.block->update(BlockContext(context_.t, context_.signals.data(), L, context_.x.data(), context_.xd.data(), context_.work.data()),
+                  Vector(context_.xd.data() + L.xd_offset, L.xd_size));
+}
+
+void Simulator::record(int i) {
+  const BlockLayout& L = diagram_.layout(diagram_.recorders()[i].block);
+  const double* signals = context_.signals.data();
+  std::size_t n = 0;
+  for (std::size_t p = 0; p < L.input_offset.size(); ++p)
+    for (int e = 0; e < L.input_width[p]; ++e) row_[n++] = signals[L.input_offset[p] + e];
+  const std::span<const double> row(row_.data(), n);
+  for (Observer* o : observers_) o->on_record(i, context_.t, row);
 }
 
 long long Simulator::next_event_tick(long long from) const {
@@ -121,48 +226,41 @@ void Simulator::initialize() {
   initialized_ = true;
   for (Observer* o : observers_) o->on_start(diagram_);
   // Constant blocks, once, in sorted order.
-  due_now_.clear();
-  for (int b : diagram_.execution_order())
-    if (diagram_.rate_of(b) == kRateConstant) due_now_.push_back(b);
-  compute_outputs(due_now_, context_.t, context_.x.data());
-  check_finite(due_now_);
+  for (std::size_t i = 0; i < order_calls_.size(); ++i)
+    if (order_rates_[i] == kRateConstant) output_checked(order_calls_[i]);
   major_step();
 }
 
 void Simulator::major_step() {
   const bool tick_here = context_.at_tick && diagram_.base_period() > 0.0 && context_.tick < end_tick_;
-  const auto& rates = diagram_.rates();
-  for (std::size_t r = 0; r < rates.size(); ++r) {
-    const long long k = context_.tick - rates[r].offset_ticks;
-    rate_hit_[r] = tick_here && k >= 0 && k % rates[r].period_ticks == 0;
-    hits_[r] += rate_hit_[r];
+  if (tick_here || any_rate_hit_) {
+    const auto& rates = diagram_.rates();
+    any_rate_hit_ = false;
+    for (std::size_t r = 0; r < rates.size(); ++r) {
+      const long long k = context_.tick - rates[r].offset_ticks;
+      rate_hit_[r] = tick_here && k >= 0 && k % rates[r].period_ticks == 0;
+      hits_[r] += rate_hit_[r];
+      any_rate_hit_ = any_rate_hit_ || rate_hit_[r];
+    }
   }
-  // 1. outputs of every block due now, in sorted order
-  due_now_.clear();
-  for (int b : diagram_.execution_order())
-    if (due(b)) due_now_.push_back(b);
-  compute_outputs(due_now_, context_.t, context_.x.data());
-  // 2. no NaN or Inf goes further
-  check_finite(due_now_);
-  // 3. discrete updates
-  double* signals = context_.signals.data();
-  for (int b : update_blocks_) {
-    if (!due(b)) continue;
-    const BlockLayout& L = diagram_.layout(b);
-    diagram_.block(b).update(BlockContext(context_.t, signals, L, context_.x.data(), context_.xd.data(), context_.work.data()),
-                             Vector(context_.xd.data() + L.xd_offset, L.xd_size));
-  }
-  // 4. observers
-  const auto& recs = diagram_.recorders();
-  for (std::size_t i = 0; i < recs.size(); ++i) {
-    const int b = recs[i].block;
-    if (!due(b)) continue;
-    const BlockLayout& L = diagram_.layout(b);
-    std::size_t n = 0;
-    for (std::size_t p = 0; p < L.input_offset.size(); ++p)
-      for (int e = 0; e < L.input_width[p]; ++e) row_[n++] = signals[L.input_offset[p] + e];
-    const std::span<const double> row(row_.data(), n);
-    for (Observer* o : observers_) o->on_record(static_cast<int>(i), context_.t, row);
+  if (!any_rate_hit_) {
+    // Between hits (the solver's steps between control ticks): the precomputed lists.
+    for (const Call& c : between_calls_) output_checked(c);  // 1. outputs, 2. no NaN or Inf goes further
+    for (const Call& c : between_updates_) update(c);        // 3. discrete updates
+    for (int i : between_recorders_) record(i);              // 4. observers
+  } else {
+    // 1. outputs of every block due now, in sorted order; 2. no NaN or Inf goes further
+    for (std::size_t i = 0; i < order_calls_.size(); ++i) {
+      const int r = order_rates_[i];
+      if (r >= 0 ? rate_hit_[r] != 0 : r != kRateConstant) output_checked(order_calls_[i]);
+    }
+    // 3. discrete updates
+    for (int b : update_blocks_)
+      if (due(b)) update(calls_[b]);
+    // 4. observers
+    const auto& recs = diagram_.recorders();
+    for (std::size_t i = 0; i < recs.size(); ++i)
+      if (due(recs[i].block)) record(static_cast<int>(i));
   }
   ++major_steps_;
 }
@@ -198,7 +296,11 @@ void Simulator::advance_to(double t_stop) {
     bool target_is_tick = false;
     long long target_tick = 0;
     if (base > 0.0) {
-      const long long k = next_event_tick(context_.tick);
+      if (next_tick_from_ != context_.tick) {
+        next_tick_ = next_event_tick(context_.tick);
+        next_tick_from_ = context_.tick;
+      }
+      const long long k = next_tick_;
       if (k < end_tick_) {
         const double tk = static_cast<double>(k) * base;
         if (tk <= target) {

@@ -16,13 +16,23 @@
 //       major_step()
 //   major_step():
 //     1. outputs:   every block in sorted order that is due now (continuous: always;
-//                   discrete: at its hits, which lie in [0, t_end))
+//                   discrete: at its hits, which lie in [0, t_end)); at a major step where no
+//                   discrete rate hits, only those whose outputs something due reads (below)
 //     2. check:     a NaN or Inf in any output just computed stops the run (RunError)
 //     3. updates:   update() of every block with discrete state that is due now
 //     4. observers: every recorder that is due hands its inputs to the observers
 //
 // A discrete rate {period, offset} hits at the base ticks k with k*base = offset + n*period
 // and k*base < t_end, so a 0.01 s block hits exactly 50 000 times in 500 s.
+//
+// Work that no one reads is skipped; the results are the same to the bit:
+//   - a solver stage computes only the continuous blocks that feed, directly or through other
+//     continuous blocks, a block with continuous state (the rest is not read during stages);
+//   - a major step at which no discrete rate hits (the solver steps between control ticks)
+//     computes only the blocks due now that are needed by a block updated now, a recorder, a
+//     block with no outputs or with a work area, or the next solver stages, and the blocks that
+//     feed those. A continuous sine feeding only a zero-order hold is then computed at the
+//     hold's hits alone; its signal holds that value in between, as a discrete one would.
 #include <atomic>
 #include <functional>
 #include <memory>
@@ -67,11 +77,21 @@ class Simulator {
 
  private:
   class Derivatives;
+  // One block's run-time call: what the loops need of it, in one place.
+  struct Call {
+    const Block* block;
+    const BlockLayout* layout;
+    int outputs_begin, outputs_end;  // its outputs in the signal buffer (contiguous)
+  };
   void major_step();
-  void compute_outputs(const std::vector<int>& blocks, double t, const double* x);
+  void compute_outputs(const std::vector<Call>& calls, double t, const double* x);
+  void output_checked(const Call& c);  // output() at the current time, then the finiteness check
+  void update(const Call& c);
+  void record(int recorder);
   bool due(int block) const;
   long long next_event_tick(long long from_tick) const;
-  void check_finite(const std::vector<int>& blocks) const;
+  void report_nonfinite(const Call& c) const;  // throws when one of c's outputs is NaN or infinite
+  void plan_skipped_work();
 
   const Diagram& diagram_;
   SimulationSettings settings_;
@@ -80,14 +100,22 @@ class Simulator {
   std::unique_ptr<Derivatives> derivatives_;
   std::vector<Observer*> observers_;
   std::function<void(double)> progress_;
-  std::vector<int> continuous_blocks_;  // sorted order, continuous rate
+  std::vector<Call> calls_;             // per block
+  std::vector<Call> order_calls_;       // sorted order
+  std::vector<int> order_rates_;        // rate of order_calls_[i]
   std::vector<int> stateful_blocks_;    // blocks with continuous state
+  std::vector<Call> stateful_calls_;    // their calls
   std::vector<int> update_blocks_;      // blocks with discrete state
-  std::vector<int> due_now_;            // scratch: blocks due at this major step
+  std::vector<Call> stage_calls_;       // sorted order: the continuous blocks a solver stage needs
+  std::vector<Call> between_calls_;     // sorted order: computed at a major step with no rate hit
+  std::vector<Call> between_updates_;   // updated at a major step with no rate hit
+  std::vector<int> between_recorders_;  // recorders due at a major step with no rate hit
   std::vector<char> rate_hit_;          // scratch: per rate, hit at this major step
+  bool any_rate_hit_ = false;           // some rate_hit_ is set
   std::vector<long long> hits_;
   std::vector<double> row_;
   long long end_tick_ = 0;              // first tick at or after t_end (hits are below it)
+  long long next_tick_ = 0, next_tick_from_ = -1;  // next_event_tick(next_tick_from_), cached
   long long steps_ = 0, major_steps_ = 0;
   bool initialized_ = false, stopped_ = false;
   std::atomic<bool> stop_requested_{false};

@@ -9,14 +9,17 @@ namespace blockflow::solvers {
 
 namespace {
 // Steps left to t_target: the smallest n with (t_target - t) / n <= max_step (with a little
-// slack so that 0.01 / 0.001 is 10 steps, not 11).
-long long steps_left(double span, double max_step) {
-  const double n = std::ceil(span / max_step - 1e-9);
+// slack so that 0.01 / 0.001 is 10 steps, not 11). A product with 1 / max_step instead of a
+// quotient: it differs by an ulp at most, which the slack absorbs, and a division less sits on
+// the path from one step to the next.
+long long steps_left(double span, double inv_max_step) {
+  const double n = std::ceil(span * inv_max_step - 1e-9);
   return n < 1 ? 1 : static_cast<long long>(n);
 }
 }  // namespace
 
-FixedStep::FixedStep(Method method, double max_step) : method_(method), max_step_(max_step) {}
+FixedStep::FixedStep(Method method, double max_step)
+    : method_(method), inv_max_step_(1.0 / max_step) {}
 
 void FixedStep::resize(int n) {
   k1_.setZero(n);
@@ -27,22 +30,27 @@ void FixedStep::resize(int n) {
 }
 
 double FixedStep::step(OdeSystem& f, double t, double t_target, Eigen::VectorXd& x) {
-  const long long n = steps_left(t_target - t, max_step_);
+  const long long n = steps_left(t_target - t, inv_max_step_);
   const double h = (t_target - t) / static_cast<double>(n);
-  if (x.size() > 0) {
+  // Plain loops rather than Eigen expressions: the state is often a handful of values, where a
+  // dynamic-size expression's set-up costs more than its arithmetic. Same operations, same order.
+  const Eigen::Index size = x.size();
+  double* const xs = x.data();
+  if (size > 0) {
     if (method_ == Method::Euler) {
       f.derivatives(t, x, k1_);
-      x.noalias() += h * k1_;
+      for (Eigen::Index i = 0; i < size; ++i) xs[i] += h * k1_[i];
     } else {
       // Classical Runge-Kutta: x1 = x0 + h/6 (k1 + 2 k2 + 2 k3 + k4)
+      const double half = 0.5 * h, sixth = h / 6.0;
       f.derivatives(t, x, k1_);
-      tmp_ = x + (0.5 * h) * k1_;
-      f.derivatives(t + 0.5 * h, tmp_, k2_);
-      tmp_ = x + (0.5 * h) * k2_;
-      f.derivatives(t + 0.5 * h, tmp_, k3_);
-      tmp_ = x + h * k3_;
+      for (Eigen::Index i = 0; i < size; ++i) tmp_[i] = xs[i] + half * k1_[i];
+      f.derivatives(t + half, tmp_, k2_);
+      for (Eigen::Index i = 0; i < size; ++i) tmp_[i] = xs[i] + half * k2_[i];
+      f.derivatives(t + half, tmp_, k3_);
+      for (Eigen::Index i = 0; i < size; ++i) tmp_[i] = xs[i] + h * k3_[i];
       f.derivatives(t + h, tmp_, k4_);
-      x.noalias() += (h / 6.0) * (k1_ + 2.0 * k2_ + 2.0 * k3_ + k4_);
+      for (Eigen::Index i = 0; i < size; ++i) xs[i] += sixth * (k1_[i] + 2.0 * k2_[i] + 2.0 * k3_[i] + k4_[i]);
     }
   }
   return n == 1 ? t_target : t + h;

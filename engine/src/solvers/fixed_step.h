@@ -14,7 +14,7 @@ class FixedStep : public Solver {
 
  private:
   Method method_;
-  double max_step_;
+  double inv_max_step_;  // 1 / max_step
   Eigen::VectorXd k1_, k2_, k3_, k4_, tmp_;
 };
 
