@@ -9,6 +9,10 @@ target_include_directories(blockflow_bench_support PUBLIC ${CMAKE_CURRENT_SOURCE
 target_link_libraries(blockflow_bench_support PUBLIC blockflow_blocks blockflow_engine)
 target_compile_definitions(blockflow_bench_support PRIVATE BLOCKFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# Peak resident memory of a command (its ru_maxrss), for the bounded-memory measurement
+# (bench/peak_memory.sh, used by a test and by tools/bench).
+add_executable(blockflow_peak_rss peak_rss.cpp)
+
 if(BLOCKFLOW_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   file(GLOB BLOCKFLOW_BENCH_SOURCES CONFIGURE_DEPENDS bench_*.cpp)

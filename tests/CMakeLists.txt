@@ -45,3 +45,9 @@ add_executable(blockflow_alloc_tests alloc/step_alloc_test.cpp)
 target_link_libraries(blockflow_alloc_tests PRIVATE blockflow_blocks blockflow_engine GTest::gtest GTest::gtest_main)
 target_compile_definitions(blockflow_alloc_tests PRIVATE BLOCKFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(blockflow_alloc_tests DISCOVERY_TIMEOUT 60)
+
+# Scopes stream to disk through a bounded buffer: ten times the steps, no more memory. 1e5 and 1e6
+# steps of the open loop here (about a second); tools/bench measures 1e5 against 1e7.
+add_test(NAME memory.peak_rss_does_not_grow_with_the_run
+         COMMAND sh ${PROJECT_SOURCE_DIR}/bench/peak_memory.sh $<TARGET_FILE:blockflow> $<TARGET_FILE:blockflow_peak_rss>
+                 ${PROJECT_SOURCE_DIR}/diagrams/dc_motor_open_loop.json 0.001 100000 1000000)

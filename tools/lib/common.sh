@@ -11,6 +11,7 @@ BLOCKFLOW_PACKAGES=(
   libcli11-dev              # command-line parsing
   libgtest-dev              # tests
   gnuplot-nox               # the scopes' plots (PNG through pngcairo, SVG); runs work without it
+  libbenchmark-dev          # benchmarks (bench/, built in Release builds; run by tools/bench)
 )
 
 blockflow_say() { printf 'blockflow: %s\n' "$*" >&2; }
