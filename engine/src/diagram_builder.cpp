@@ -357,6 +357,22 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
       L.input_width.push_back(blocks[sb]->output_port(sp).width);
     }
   }
+  // The packed form of every layout, block after block in one array (BlockLayout::packed).
+  {
+    std::size_t total = 0;
+    for (const BlockLayout& L : d->layouts_)
+      total += BlockLayout::kPackedPorts + 2 * (L.input_offset.size() + L.output_offset.size());
+    std::vector<int>& p = d->packed_layouts_;
+    p.reserve(total);
+    for (BlockLayout& L : d->layouts_) {
+      const std::size_t start = p.size();
+      p.insert(p.end(), {L.x_offset, L.x_size, L.xd_offset, L.xd_size, L.work_offset, L.work_size,
+                         static_cast<int>(L.input_offset.size()), static_cast<int>(L.output_offset.size())});
+      for (std::size_t i = 0; i < L.input_offset.size(); ++i) p.insert(p.end(), {L.input_offset[i], L.input_width[i]});
+      for (std::size_t i = 0; i < L.output_offset.size(); ++i) p.insert(p.end(), {L.output_offset[i], L.output_width[i]});
+      L.packed = p.data() + start;  // stable: reserved above
+    }
+  }
 
   // ---- sample times ----
   {

@@ -14,6 +14,17 @@ namespace blockflow {
 namespace {
 constexpr std::uint64_t kExponentBits = 0x7ff0000000000000ULL;  // all ones: inf or NaN
 
+// Whether v[begin, end) holds a NaN or an infinity: one pass without branches.
+bool any_nonfinite(const double* v, long long begin, long long end) {
+  std::uint64_t bad = 0;
+  for (long long i = begin; i < end; ++i) {
+    std::uint64_t bits;
+    std::memcpy(&bits, v + i, sizeof bits);
+    bad |= static_cast<std::uint64_t>((bits & kExponentBits) == kExponentBits);
+  }
+  return bad != 0;
+}
+
 std::string time_text(double t) {
   std::ostringstream os;
   os.precision(12);
@@ -34,8 +45,8 @@ class Simulator::Derivatives final : public OdeSystem {
     const double* xd = s_.context_.xd.data();
     double* work = s_.context_.work.data();
     for (const Call& c : s_.stateful_calls_) {
-      const BlockLayout& L = *c.layout;
-      c.block->derivatives(BlockContext(t, signals, L, x.data(), xd, work), Vector(xdot.data() + L.x_offset, L.x_size));
+      const int* x_at = c.packed + BlockLayout::kPackedX;  // offset, size
+      c.block->derivatives(BlockContext(t, signals, c.packed, x.data(), xd, work), Vector(xdot.data() + x_at[0], x_at[1]));
     }
   }
 
@@ -56,14 +67,12 @@ Simulator::Simulator(const Diagram& diagram, SimulationSettings settings)
   calls_.resize(n);
   for (int b = 0; b < n; ++b) {
     const BlockLayout& L = diagram_.layout(b);
-    Call& c = calls_[b];
-    c.block = &diagram_.block(b);
-    c.layout = &L;
-    c.outputs_begin = c.outputs_end = 0;
+    int begin = 0, end = 0;
     for (std::size_t p = 0; p < L.output_offset.size(); ++p) {
-      c.outputs_begin = p == 0 ? L.output_offset[p] : std::min(c.outputs_begin, L.output_offset[p]);
-      c.outputs_end = std::max(c.outputs_end, L.output_offset[p] + L.output_width[p]);
+      begin = p == 0 ? L.output_offset[p] : std::min(begin, L.output_offset[p]);
+      end = std::max(end, L.output_offset[p] + L.output_width[p]);
     }
+    calls_[b] = {&diagram_.block(b), L.packed, begin, end};
     if (L.x_size > 0) stateful_blocks_.push_back(b);
     if (L.xd_size > 0) update_blocks_.push_back(b);
   }
@@ -155,7 +164,7 @@ void Simulator::compute_outputs(const std::vector<Call>& calls, double t, const 
   double* signals = context_.signals.data();
   const double* xd = context_.xd.data();
   double* work = context_.work.data();
-  for (const Call& c : calls) c.block->output(BlockContext(t, signals, *c.layout, x, xd, work));
+  for (const Call& c : calls) c.block->output(BlockContext(t, signals, c.packed, x, xd, work));
 }
 
 bool Simulator::due(int b) const {
@@ -164,40 +173,28 @@ bool Simulator::due(int b) const {
   return r != kRateConstant;  // continuous and fixed-in-minor-step: every major step
 }
 
-// One pass over the block's outputs, which the builder lays out contiguously: a value is finite
-// when its exponent bits are not all ones. The message is made only when one is not.
+// The outputs are checked right after they are computed; the message is made only when one is
+// not finite.
 void Simulator::output_checked(const Call& c) {
   double* signals = context_.signals.data();
-  c.block->output(BlockContext(context_.t, signals, *c.layout, context_.x.data(), context_.xd.data(), context_.work.data()));
-  std::uint64_t bad = 0;
-  for (int i = c.outputs_begin; i < c.outputs_end; ++i) {
-    std::uint64_t bits;
-    std::memcpy(&bits, signals + i, sizeof bits);
-    bad |= static_cast<std::uint64_t>((bits & kExponentBits) == kExponentBits);
-  }
-  if (bad) report_nonfinite(c);
+  c.block->output(BlockContext(context_.t, signals, c.packed, context_.x.data(), context_.xd.data(), context_.work.data()));
+  if (any_nonfinite(signals, c.outputs_begin, c.outputs_end)) report_nonfinite(c);
 }
 
 void Simulator::report_nonfinite(const Call& c) const {
   const double* s = context_.signals.data();
-  const BlockLayout& L = *c.layout;
-  for (std::size_t p = 0; p < L.output_offset.size(); ++p)
-    for (int e = 0; e < L.output_width[p]; ++e) {
-      const double v = s[L.output_offset[p] + e];
+  const int* port = c.packed + BlockLayout::kPackedPorts + 2 * c.packed[BlockLayout::kPackedInputs];
+  for (int p = 0, n = c.packed[BlockLayout::kPackedOutputs]; p < n; ++p, port += 2)
+    for (int e = 0; e < port[1]; ++e) {
+      const double v = s[port[0] + e];
       if (std::isfinite(v)) continue;
       const Block& blk = *c.block;
-      std::string port = blk.output_port(static_cast<int>(p)).name;
-      if (L.output_width[p] > 1) port += "[" + std::to_string(e) + "]";
-      throw RunError("run.nonfinite", "block '" + blk.id() + "' (" + blk.type() + ") output " + port + " is " +
+      std::string name = blk.output_port(p).name;
+      if (port[1] > 1) name += "[" + std::to_string(e) + "]";
+      throw RunError("run.nonfinite", "block '" + blk.id() + "' (" + blk.type() + ") output " + name + " is " +
                                           (std::isnan(v) ? "NaN" : "infinite") + " at t = " + time_text(context_.t) +
                                           " s; the run stops here (outputs up to the previous step are kept)");
     }
-}
-
-void Simulator::update(const Call& c) {
-  const BlockLayout& L = *c.layout;
-  c.block->update(BlockContext(context_.t, context_.signals.data(), L, context_.x.data(), context_.xd.data(), context_.work.data()),
-                  Vector(context_.xd.data() + L.xd_offset, L.xd_size));
 }
 
 void Simulator::record(int i) {
@@ -243,21 +240,32 @@ void Simulator::major_step() {
       any_rate_hit_ = any_rate_hit_ || rate_hit_[r];
     }
   }
+  // The Context's buffers do not move during a step: read them once, not after every call.
+  const double t = context_.t;
+  double* const signals = context_.signals.data();
+  const double* const x = context_.x.data();
+  double* const xd = context_.xd.data();
+  double* const work = context_.work.data();
+  const auto output = [&](const Call& c) {  // 1. output, 2. no NaN or Inf goes further
+    c.block->output(BlockContext(t, signals, c.packed, x, xd, work));
+    if (any_nonfinite(signals, c.outputs_begin, c.outputs_end)) report_nonfinite(c);
+  };
+  const auto update = [&](const Call& c) {  // 3. discrete update
+    const int* at = c.packed + BlockLayout::kPackedXd;  // offset, size
+    c.block->update(BlockContext(t, signals, c.packed, x, xd, work), Vector(xd + at[0], at[1]));
+  };
   if (!any_rate_hit_) {
     // Between hits (the solver's steps between control ticks): the precomputed lists.
-    for (const Call& c : between_calls_) output_checked(c);  // 1. outputs, 2. no NaN or Inf goes further
-    for (const Call& c : between_updates_) update(c);        // 3. discrete updates
-    for (int i : between_recorders_) record(i);              // 4. observers
+    for (const Call& c : between_calls_) output(c);
+    for (const Call& c : between_updates_) update(c);
+    for (int i : between_recorders_) record(i);  // 4. observers
   } else {
-    // 1. outputs of every block due now, in sorted order; 2. no NaN or Inf goes further
-    for (std::size_t i = 0; i < order_calls_.size(); ++i) {
+    for (std::size_t i = 0; i < order_calls_.size(); ++i) {  // in sorted order
       const int r = order_rates_[i];
-      if (r >= 0 ? rate_hit_[r] != 0 : r != kRateConstant) output_checked(order_calls_[i]);
+      if (r >= 0 ? rate_hit_[r] != 0 : r != kRateConstant) output(order_calls_[i]);
     }
-    // 3. discrete updates
     for (int b : update_blocks_)
       if (due(b)) update(calls_[b]);
-    // 4. observers
     const auto& recs = diagram_.recorders();
     for (std::size_t i = 0; i < recs.size(); ++i)
       if (due(recs[i].block)) record(static_cast<int>(i));
@@ -336,7 +344,8 @@ void Simulator::advance_to(double t_stop) {
       context_.t = reached;
       context_.at_tick = false;
     }
-    for (Eigen::Index i = 0; i < context_.x.size(); ++i) {
+    const bool bad = any_nonfinite(context_.x.data(), 0, context_.x.size());
+    for (Eigen::Index i = 0; bad && i < context_.x.size(); ++i) {
       if (std::isfinite(context_.x[i])) continue;
       std::string owner = "?";
       for (int b : stateful_blocks_) {

@@ -50,6 +50,14 @@ struct BlockLayout {
   int x_offset = 0, x_size = 0;                  // continuous state
   int xd_offset = 0, xd_size = 0;                // discrete state
   int work_offset = 0, work_size = 0;            // scratch (Block::set_work_size)
+  // The same numbers as one short run of ints, in storage the Diagram owns: what BlockContext
+  // reads while time runs, one cache line for a small block where the vectors above are four
+  // allocations apart. Laid out as x_offset, x_size, xd_offset, xd_size, work_offset, work_size,
+  // the numbers of inputs and of outputs, then {offset, width} of each input, then of each output
+  // (kPacked*). Set by the builder.
+  const int* packed = nullptr;
+  static constexpr int kPackedX = 0, kPackedXd = 2, kPackedWork = 4, kPackedInputs = 6, kPackedOutputs = 7,
+                       kPackedPorts = 8;
 };
 
 // A block's view of the Context during one call. Cheap to make; never stored.
@@ -57,29 +65,38 @@ class BlockContext {
  public:
   BlockContext(double t, double* signals, const BlockLayout& layout, const double* x, const double* xd,
                double* work = nullptr)
-      : t_(t), signals_(signals), layout_(&layout), x_(x), xd_(xd), work_(work) {}
+      : BlockContext(t, signals, layout.packed, x, xd, work) {}
+  // The same from a layout's packed form (BlockLayout::packed), which is what the Simulator keeps.
+  BlockContext(double t, double* signals, const int* packed_layout, const double* x, const double* xd,
+               double* work = nullptr)
+      : t_(t), signals_(signals), layout_(packed_layout), x_(x), xd_(xd), work_(work) {}
 
   double time() const { return t_; }
-  ConstVector in(int port) const {
-    return ConstVector(signals_ + layout_->input_offset[port], layout_->input_width[port]);
-  }
-  double in_scalar(int port, int element = 0) const { return signals_[layout_->input_offset[port] + element]; }
-  int in_width(int port) const { return layout_->input_width[port]; }
+  ConstVector in(int port) const { return ConstVector(signals_ + input(port)[0], input(port)[1]); }
+  double in_scalar(int port, int element = 0) const { return signals_[input(port)[0] + element]; }
+  int in_width(int port) const { return input(port)[1]; }
   // Writable in output() only.
-  Vector out(int port) const {
-    return Vector(signals_ + layout_->output_offset[port], layout_->output_width[port]);
+  Vector out(int port) const { return Vector(signals_ + output(port)[0], output(port)[1]); }
+  double& out_scalar(int port, int element = 0) const { return signals_[output(port)[0] + element]; }
+  int out_width(int port) const { return output(port)[1]; }
+  ConstVector x() const { return ConstVector(x_ + layout_[BlockLayout::kPackedX], layout_[BlockLayout::kPackedX + 1]); }
+  ConstVector xd() const {
+    return ConstVector(xd_ + layout_[BlockLayout::kPackedXd], layout_[BlockLayout::kPackedXd + 1]);
   }
-  double& out_scalar(int port, int element = 0) const { return signals_[layout_->output_offset[port] + element]; }
-  int out_width(int port) const { return layout_->output_width[port]; }
-  ConstVector x() const { return ConstVector(x_ + layout_->x_offset, layout_->x_size); }
-  ConstVector xd() const { return ConstVector(xd_ + layout_->xd_offset, layout_->xd_size); }
   // The block's scratch area (Block::set_work_size), writable in output() and update().
-  Vector work() const { return Vector(work_ + layout_->work_offset, layout_->work_size); }
+  Vector work() const {
+    return Vector(work_ + layout_[BlockLayout::kPackedWork], layout_[BlockLayout::kPackedWork + 1]);
+  }
 
  private:
+  // {offset, width} of an input or an output port.
+  const int* input(int port) const { return layout_ + BlockLayout::kPackedPorts + 2 * port; }
+  const int* output(int port) const {
+    return layout_ + BlockLayout::kPackedPorts + 2 * (layout_[BlockLayout::kPackedInputs] + port);
+  }
   double t_;
   double* signals_;
-  const BlockLayout* layout_;
+  const int* layout_;  // BlockLayout::packed
   const double* x_;
   const double* xd_;
   double* work_;

@@ -64,6 +64,7 @@ class Diagram {
   std::string name_;
   std::vector<std::unique_ptr<Block>> blocks_;
   std::vector<BlockLayout> layouts_;
+  std::vector<int> packed_layouts_;  // what each BlockLayout::packed points into
   std::vector<int> block_rate_;
   std::vector<Rate> rates_;
   double base_period_ = 0.0;

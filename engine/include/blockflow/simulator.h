@@ -80,13 +80,12 @@ class Simulator {
   // One block's run-time call: what the loops need of it, in one place.
   struct Call {
     const Block* block;
-    const BlockLayout* layout;
-    int outputs_begin, outputs_end;  // its outputs in the signal buffer (contiguous)
+    const int* packed;               // its BlockLayout::packed
+    int outputs_begin, outputs_end;  // its outputs in the signal buffer (the builder lays them out contiguously)
   };
   void major_step();
   void compute_outputs(const std::vector<Call>& calls, double t, const double* x);
   void output_checked(const Call& c);  // output() at the current time, then the finiteness check
-  void update(const Call& c);
   void record(int recorder);
   bool due(int block) const;
   long long next_event_tick(long long from_tick) const;
