@@ -6,22 +6,24 @@
 
 namespace blockflow::blocks {
 
-Gain::Gain(const Params& params) : k_(params.matrix("k")), scalar_(k_.rows() == 1 && k_.cols() == 1) {
-  if (scalar_) {
-    add_input("u");
-    add_output("y");
-  } else {
-    add_input("u", static_cast<int>(k_.cols()));
-    add_output("y", static_cast<int>(k_.rows()));
-  }
+Gain::Gain(double k) : k_(k) {
+  add_input("u");
+  add_output("y");
 }
 
 void Gain::output(const BlockContext& ctx) const {
-  if (scalar_) {
-    ctx.out(0) = k_(0, 0) * ctx.in(0);
-  } else {
-    ctx.out(0).noalias() = k_ * ctx.in(0);  // u and y are distinct ports of the signal buffer
-  }
+  const double* u = ctx.in(0).data();
+  double* y = ctx.out(0).data();
+  for (int i = 0, n = ctx.out_width(0); i < n; ++i) y[i] = k_ * u[i];
+}
+
+MatrixGain::MatrixGain(Eigen::MatrixXd k) : k_(std::move(k)) {
+  add_input("u", static_cast<int>(k_.cols()));
+  add_output("y", static_cast<int>(k_.rows()));
+}
+
+void MatrixGain::output(const BlockContext& ctx) const {
+  ctx.out(0).noalias() = k_ * ctx.in(0);  // u and y are distinct ports of the signal buffer
 }
 
 void register_gain(Registry& registry) {
@@ -34,7 +36,11 @@ void register_gain(Registry& registry) {
   info.inputs = {{"u", "n, or cols of k", "signal to scale"}};
   info.outputs = {{"y", "n, or rows of k", "k u"}};
   info.params = {param("k", ParamType::Matrix).def(1).doc("gain: a number, or a matrix (array of rows)")};
-  info.factory = make_factory<Gain>();
+  info.factory = [](const BlockConfig& c) -> std::unique_ptr<Block> {
+    Eigen::MatrixXd k = c.params.matrix("k");
+    if (k.rows() == 1 && k.cols() == 1) return std::make_unique<Gain>(k(0, 0));
+    return std::make_unique<MatrixGain>(std::move(k));
+  };
   registry.add(std::move(info));
 }
 

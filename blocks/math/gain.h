@@ -14,14 +14,25 @@
 
 namespace blockflow::blocks {
 
+// A number k. The factory of "gain" makes this one for a 1x1 k and a MatrixGain otherwise, so that
+// the common case is one multiplication on one member, next to the object's start in memory.
 class Gain final : public Block {
  public:
-  explicit Gain(const Params& params);
+  explicit Gain(double k);
+  void output(const BlockContext& ctx) const override;
+
+ private:
+  double k_;
+};
+
+// A p x m matrix K: y = K u.
+class MatrixGain final : public Block {
+ public:
+  explicit MatrixGain(Eigen::MatrixXd k);
   void output(const BlockContext& ctx) const override;
 
  private:
   Eigen::MatrixXd k_;
-  bool scalar_;
 };
 
 }  // namespace blockflow::blocks

@@ -36,10 +36,11 @@ void Backlash::output(const BlockContext& ctx) const {
   ctx.out_scalar(1) = p.mode;
 }
 
+// The memory takes the output just computed at this major step: play(u, y_prev) again would
+// give the same numbers (block.h: update() follows output() at the same step).
 void Backlash::update(const BlockContext& ctx, Vector xd) const {
-  const Play p = play(ctx.in_scalar(0), xd[0]);
-  xd[0] = p.y;
-  xd[1] = p.mode;
+  xd[0] = ctx.out_scalar(0);
+  xd[1] = ctx.out_scalar(1);
 }
 
 void register_backlash(Registry& registry) {

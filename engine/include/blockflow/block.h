@@ -19,7 +19,10 @@
 //   derivatives xdot = f(t, u, x, xd), continuous state only
 //   update      xd <- h(t, u, x, xd), after all outputs of the major step; discrete blocks at
 //               their hits, continuous blocks at every major step (i.e. after every accepted
-//               solver step). Called only for blocks that declare discrete state.
+//               solver step). Called only for blocks that declare discrete state, and always
+//               after the block's output() at the same major step with no call of the block in
+//               between: update() may read the outputs just computed (ctx.out) instead of
+//               computing them again.
 #include <Eigen/Dense>
 #include <span>
 #include <string>
@@ -175,8 +178,8 @@ class Block {
   void set_continuous_state_size(int n) { x_size_ = n; }
   void set_discrete_state_size(int n) { xd_size_ = n; }
   // Scratch values in the Context (BlockContext::work), zero at the start. Not state: the engine
-  // never reads them. Guarantee: for a block with a discrete sample time, output() at a hit is
-  // followed by update() at the same hit with no call of the block in between, so output() may
+  // never reads them. Guarantee: output() at a major step (for a discrete block, at a hit) is
+  // followed by update() at the same step with no call of the block in between, so output() may
   // leave there what update() needs (a learning block computes its new weights once).
   void set_work_size(int n) { work_size_ = n; }
   // Common width of the known inputs, allowing width-1 inputs to expand; throws BlockError.
