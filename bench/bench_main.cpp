@@ -62,7 +62,8 @@ void print_summary(std::FILE* out, const std::map<std::string, Median>& m) {
   if (m.empty()) return;
   long long reps = 0;
   for (const auto& [name, x] : m) reps = std::max(reps, x.repetitions);
-  std::fprintf(out, "\nSummary: medians of %lld repetitions, real (wall) time\n\n", reps);
+  std::fprintf(out, "\nSummary: medians of %lld repetitions, CPU time of the process (on a shared machine, wall time\n"
+                   "also counts the time spent waiting for a core; it is in Google Benchmark's table above)\n\n", reps);
   std::fprintf(out, "| benchmark | engine | baseline | ratio | steps/s (engine) |\n|---|---|---|---|---|\n");
   std::vector<std::string> targets;
   for (const auto& [name, engine] : m) {
@@ -71,10 +72,10 @@ void print_summary(std::FILE* out, const std::map<std::string, Median>& m) {
     const std::string base = name.substr(0, name.size() - suffix.size());
     auto b = m.find(base + "/baseline");
     if (b == m.end()) continue;
-    const double ratio = engine.real_s / b->second.real_s;
+    const double ratio = engine.cpu_s / b->second.cpu_s;
     const double steps = engine.counters.count("steps") ? engine.counters.at("steps") : 0.0;
-    std::fprintf(out, "| %s | %s | %s | %.3f | %.3g |\n", base.c_str(), seconds(engine.real_s).c_str(),
-                seconds(b->second.real_s).c_str(), ratio, steps > 0 ? steps / engine.real_s : 0.0);
+    std::fprintf(out, "| %s | %s | %s | %.3f | %.3g |\n", base.c_str(), seconds(engine.cpu_s).c_str(),
+                seconds(b->second.cpu_s).c_str(), ratio, steps > 0 ? steps / engine.cpu_s : 0.0);
     char line[160];
     std::snprintf(line, sizeof line, "%s engine / baseline = %.3f (target <= 1.3, aim 1.1): %s", base.c_str(), ratio,
                   verdict(ratio <= 1.3));
@@ -84,17 +85,17 @@ void print_summary(std::FILE* out, const std::map<std::string, Median>& m) {
   for (const auto& [name, x] : m) {
     if (name.rfind("gain_chain/", 0) != 0 || !x.counters.count("steps")) continue;
     const double steps = x.counters.at("steps"), n = x.counters.at("blocks");
-    std::fprintf(out, "| gain chain, N = %.0f (per major step) | %s | | | %.3g |\n", n, seconds(x.real_s / steps).c_str(),
-                steps / x.real_s);
-    per_block.emplace_back(static_cast<int>(n), x.real_s / (steps * n));
+    std::fprintf(out, "| gain chain, N = %.0f (per major step) | %s | | | %.3g |\n", n, seconds(x.cpu_s / steps).c_str(),
+                steps / x.cpu_s);
+    per_block.emplace_back(static_cast<int>(n), x.cpu_s / (steps * n));
   }
   for (const auto& [name, x] : m) {
     if (name.rfind("parse_build/", 0) != 0) continue;
     const double n = x.counters.count("blocks") ? x.counters.at("blocks") : 0.0;
-    std::fprintf(out, "| parse + build, %.0f blocks | %s | | | |\n", n, seconds(x.real_s).c_str());
+    std::fprintf(out, "| parse + build, %.0f blocks | %s | | | |\n", n, seconds(x.cpu_s).c_str());
     char line[160];
     std::snprintf(line, sizeof line, "parse + build of %.0f blocks = %s (target < 0.5 s): %s", n,
-                  seconds(x.real_s).c_str(), verdict(x.real_s < 0.5));
+                  seconds(x.cpu_s).c_str(), verdict(x.cpu_s < 0.5));
     targets.push_back(line);
   }
   if (!per_block.empty()) {
