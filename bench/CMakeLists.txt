@@ -1,6 +1,6 @@
 # Hand-written baselines (plain C++ and Eigen fixed-size types, no engine) and the engine side of
 # their comparison; both are also used by the tests, which check that the two compute the same.
-add_library(blockflow_baselines STATIC baseline_open_loop.cpp)
+add_library(blockflow_baselines STATIC baseline_open_loop.cpp baseline_direct.cpp)
 target_include_directories(blockflow_baselines PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(blockflow_baselines PUBLIC Eigen3::Eigen)
 
