@@ -28,23 +28,19 @@ void Product::resolve_widths(std::span<const int> input_widths) {
   resolve_elementwise_widths(input_widths, /*scalar_expansion=*/true);
 }
 
+// Plain loops, as in Sum: the same operations in the same order as Eigen's, without its
+// dynamic-size set-up for what are mostly scalars.
 void Product::output(const BlockContext& ctx) const {
-  Vector y = ctx.out(0);
-  y.setOnes();
+  double* y = ctx.out(0).data();
+  const int n = ctx.out_width(0);
+  for (int j = 0; j < n; ++j) y[j] = 1.0;
   for (int i = 0; i < num_inputs(); ++i) {
-    const bool expand = ctx.in_width(i) != y.size();  // width 1, expanded
+    const double* u = ctx.in(i).data();
+    const int step = ctx.in_width(i) != n ? 0 : 1;  // width 1, expanded
     if (ops_[i] == '*') {
-      if (expand) {
-        y *= ctx.in_scalar(i);
-      } else {
-        y.array() *= ctx.in(i).array();
-      }
+      for (int j = 0; j < n; ++j) y[j] *= u[j * step];
     } else {
-      if (expand) {
-        y /= ctx.in_scalar(i);
-      } else {
-        y.array() /= ctx.in(i).array();
-      }
+      for (int j = 0; j < n; ++j) y[j] /= u[j * step];
     }
   }
 }

@@ -33,14 +33,20 @@ void Sum::resolve_widths(std::span<const int> input_widths) {
   resolve_elementwise_widths(input_widths, /*scalar_expansion=*/true);
 }
 
+// Plain loops: the signals are mostly scalars, where Eigen's dynamic-size expressions cost more
+// than the additions. The same operations in the same order.
 void Sum::output(const BlockContext& ctx) const {
-  Vector y = ctx.out(0);
-  y.setZero();
+  double* y = ctx.out(0).data();
+  const int n = ctx.out_width(0);
+  for (int j = 0; j < n; ++j) y[j] = 0.0;
   for (int i = 0; i < num_inputs(); ++i) {
-    if (ctx.in_width(i) == y.size()) {
-      y += signs_[i] * ctx.in(i);
+    const double s = signs_[i];
+    const double* u = ctx.in(i).data();
+    if (ctx.in_width(i) == n) {
+      for (int j = 0; j < n; ++j) y[j] += s * u[j];
     } else {  // width 1, expanded
-      y.array() += signs_[i] * ctx.in_scalar(i);
+      const double su = s * u[0];
+      for (int j = 0; j < n; ++j) y[j] += su;
     }
   }
 }
