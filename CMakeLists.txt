@@ -63,6 +63,9 @@ set_target_properties(blockflow_engine PROPERTIES OUTPUT_NAME blockflow VERSION 
 file(GLOB_RECURSE BLOCKFLOW_BLOCK_SOURCES CONFIGURE_DEPENDS blocks/*.cpp)
 add_library(blockflow_blocks STATIC ${BLOCKFLOW_BLOCK_SOURCES})
 set_target_properties(blockflow_blocks PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# Position-independent, so the same as for the engine: without it a block's own helpers (the
+# backlash's play operator) are called through the PLT, never inlined.
+target_compile_options(blockflow_blocks PRIVATE -fno-semantic-interposition)
 target_include_directories(blockflow_blocks PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/blocks)
 target_link_libraries(blockflow_blocks PUBLIC blockflow_engine)
 

@@ -1,8 +1,8 @@
 // (b) The paper's direct scheme, Fig. 1: diagrams/fig1_direct.json run by the engine against the
 // same maths written by hand from SPEC §S1-§S9 (baseline_direct.cpp), 500 s at Tm = 0.01 s with
 // the same RTNN sizes, learning rules and seeded weights (the diagram's seed). As for (a), each
-// iteration is a whole run from t = 0; both keep in memory one row per step of what the
-// diagram's scopes record.
+// iteration is a whole run from t = 0; both keep in memory (allocated once, before the
+// iterations) one row per step of what the diagram's scopes record.
 #include <benchmark/benchmark.h>
 
 #include "baseline_direct.h"
@@ -20,8 +20,8 @@ void direct_engine(benchmark::State& state) {
   const LoadedDiagram& d = fig1();
   const long long rows = DirectSettings{}.steps();
   long long steps = 0;
+  BufferObserver recorded(rows);
   for (auto _ : state) {
-    BufferObserver recorded(rows);
     Simulator sim(*d.diagram, d.spec.simulation);
     sim.add_observer(&recorded);
     sim.run();
@@ -34,8 +34,8 @@ void direct_engine(benchmark::State& state) {
 void direct_baseline(benchmark::State& state) {
   const DirectSettings s;
   const DirectWeights w = direct_weights_from_seed(fig1().spec.parameters.at("seed").get<std::uint64_t>());
+  std::vector<DirectRow> rows(static_cast<std::size_t>(s.steps()));
   for (auto _ : state) {
-    std::vector<DirectRow> rows(static_cast<std::size_t>(s.steps()));
     const DirectMetrics m = run_direct_baseline(s, w, rows.data());
     benchmark::DoNotOptimize(rows.data());
     benchmark::DoNotOptimize(m);

@@ -13,13 +13,21 @@
 namespace blockflow::bench {
 namespace {
 
+constexpr int kSizes[] = {10, 100, 1'000, 10'000, 100'000};
+
 long long steps_for(int n) { return std::max<long long>(20, 2'000'000 / n); }
 
+// Every chain is built at the first use of any, one after the other: built later, between other
+// benchmarks' allocations and frees, a chain's blocks land in scattered memory and the
+// measurement says more about the allocator's history than about the loop (N = 10 000 measured
+// 5.4 ns per block and step built first, 10-15 ns built after the parse benchmark).
 const LoadedDiagram& chain(int n) {
-  static std::map<int, LoadedDiagram> built;
-  auto it = built.find(n);
-  if (it == built.end()) it = built.emplace(n, parse_and_build(gain_chain_json(n, steps_for(n)))).first;
-  return it->second;
+  static const std::map<int, LoadedDiagram> built = [] {
+    std::map<int, LoadedDiagram> m;
+    for (int size : kSizes) m.emplace(size, parse_and_build(gain_chain_json(size, steps_for(size))));
+    return m;
+  }();
+  return built.at(n);
 }
 
 void gain_chain(benchmark::State& state) {
@@ -41,8 +49,9 @@ void gain_chain(benchmark::State& state) {
   state.counters["blocks"] = n;
 }
 
-BENCHMARK(gain_chain)->Name("gain_chain")->ArgName("N")->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Arg(100000)
-    ->Unit(benchmark::kMillisecond);
+BENCHMARK(gain_chain)->Name("gain_chain")->ArgName("N")->Apply([](benchmark::internal::Benchmark* b) {
+  for (int n : kSizes) b->Arg(n);
+})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace blockflow::bench

@@ -2,7 +2,9 @@
 // maths written by hand (baseline_open_loop.cpp). 500 s at Tm = 0.01 s, 10 RK4 steps per Tm.
 // Each iteration is one whole run from t = 0: the engine's includes making the Simulator (the
 // Context, the solver's buffers); the parse and build of the file are outside (see
-// bench_parse_build.cpp). Both write one row per Tm into memory allocated in the iteration.
+// bench_parse_build.cpp). Both write one row per Tm into memory allocated once, before the
+// iterations: allocated in each, its fresh pages cost page faults in some processes and not in
+// others (measured: 36 against 49 ms for the engine, depending on how many iterations ran).
 #include <benchmark/benchmark.h>
 
 #include "baseline_open_loop.h"
@@ -20,8 +22,8 @@ void open_loop_engine(benchmark::State& state) {
   const LoadedDiagram& d = open_loop();
   const long long rows = OpenLoopSettings{}.periods();
   long long steps = 0;
+  BufferObserver recorded(rows);
   for (auto _ : state) {
-    BufferObserver recorded(rows);
     Simulator sim(*d.diagram, d.spec.simulation);
     sim.add_observer(&recorded);
     sim.run();
@@ -33,8 +35,8 @@ void open_loop_engine(benchmark::State& state) {
 
 void open_loop_baseline(benchmark::State& state) {
   const OpenLoopSettings s;
+  std::vector<double> rows(static_cast<std::size_t>(3 * s.periods()));
   for (auto _ : state) {
-    std::vector<double> rows(static_cast<std::size_t>(3 * s.periods()));
     run_open_loop_baseline(s, rows.data());
     benchmark::DoNotOptimize(rows.data());
   }

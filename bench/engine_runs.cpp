@@ -30,9 +30,11 @@ LoadedDiagram parse_and_build(const std::string& text, const std::string& name) 
 }
 
 void BufferObserver::on_start(const Diagram& diagram) {
-  rows_.assign(diagram.recorders().size(), {});
-  for (std::size_t i = 0; i < rows_.size(); ++i)
+  rows_.resize(diagram.recorders().size());  // a second run keeps the memory of the first
+  for (std::size_t i = 0; i < rows_.size(); ++i) {
+    rows_[i].clear();
     rows_[i].reserve(static_cast<std::size_t>(reserve_rows_) * (1 + diagram.recorders()[i].columns.size()));
+  }
 }
 
 void BufferObserver::on_record(int recorder, double t, std::span<const double> row) {

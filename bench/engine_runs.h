@@ -31,7 +31,8 @@ LoadedDiagram load_diagram(const std::filesystem::path& file, double t_end = 0.0
 LoadedDiagram parse_and_build(const std::string& text, const std::string& name = "bench.json");
 
 // Every recorder's rows, one flat array per recorder: {t, column 0, column 1, ...} per row.
-// Sized once in on_start for the rows the run will write (reserve_rows), so recording is a copy.
+// Sized in on_start for the rows the run will write (reserve_rows), so recording is a copy; a
+// second run reuses the memory of the first.
 class BufferObserver : public Observer {
  public:
   explicit BufferObserver(long long reserve_rows) : reserve_rows_(reserve_rows) {}

@@ -23,39 +23,39 @@ double Block::next_time_event(double) const { return std::numeric_limits<double>
 int Block::add_input(std::string name, int width) {
   if (num_inputs() >= kMaxPortsPerBlock)
     throw BlockError("a block may have at most " + std::to_string(kMaxPortsPerBlock) + " inputs", "block.too_many_ports");
-  inputs_.push_back({std::move(name), width});
+  d_->inputs.push_back({std::move(name), width});
   return num_inputs() - 1;
 }
 
 int Block::add_output(std::string name, int width) {
   if (num_outputs() >= kMaxPortsPerBlock)
     throw BlockError("a block may have at most " + std::to_string(kMaxPortsPerBlock) + " outputs", "block.too_many_ports");
-  outputs_.push_back({std::move(name), width});
+  d_->outputs.push_back({std::move(name), width});
   return num_outputs() - 1;
 }
 
 void Block::set_direct_feedthrough(int input, int output, bool feeds) {
   auto key = std::make_pair(input, output);
-  auto it = std::find(no_feedthrough_pairs_.begin(), no_feedthrough_pairs_.end(), key);
-  if (!feeds && it == no_feedthrough_pairs_.end()) no_feedthrough_pairs_.push_back(key);
-  if (feeds && it != no_feedthrough_pairs_.end()) no_feedthrough_pairs_.erase(it);
+  auto it = std::find(d_->no_feedthrough_pairs.begin(), d_->no_feedthrough_pairs.end(), key);
+  if (!feeds && it == d_->no_feedthrough_pairs.end()) d_->no_feedthrough_pairs.push_back(key);
+  if (feeds && it != d_->no_feedthrough_pairs.end()) d_->no_feedthrough_pairs.erase(it);
 }
 
 bool Block::has_direct_feedthrough(int input, int output) const {
-  if (no_feedthrough_) return false;
-  return std::find(no_feedthrough_pairs_.begin(), no_feedthrough_pairs_.end(), std::make_pair(input, output)) ==
-         no_feedthrough_pairs_.end();
+  if (d_->no_feedthrough) return false;
+  return std::find(d_->no_feedthrough_pairs.begin(), d_->no_feedthrough_pairs.end(), std::make_pair(input, output)) ==
+         d_->no_feedthrough_pairs.end();
 }
 
 int Block::input_index(std::string_view name) const {
   for (int i = 0; i < num_inputs(); ++i)
-    if (inputs_[i].name == name) return i;
+    if (d_->inputs[i].name == name) return i;
   return -1;
 }
 
 int Block::output_index(std::string_view name) const {
   for (int i = 0; i < num_outputs(); ++i)
-    if (outputs_[i].name == name) return i;
+    if (d_->outputs[i].name == name) return i;
   return -1;
 }
 
@@ -70,7 +70,7 @@ int Block::common_input_width(std::span<const int> widths, bool allow_scalar_exp
       for (std::size_t i = 0; i < widths.size(); ++i) {
         if (widths[i] == kInheritWidth) continue;
         if (!list.empty()) list += ", ";
-        list += inputs_[i].name + " width " + std::to_string(widths[i]);
+        list += d_->inputs[i].name + " width " + std::to_string(widths[i]);
       }
       throw BlockError("inputs must have equal widths" + std::string(allow_scalar_expansion ? " (or width 1)" : "") +
                            ", got " + list,
@@ -83,7 +83,7 @@ int Block::common_input_width(std::span<const int> widths, bool allow_scalar_exp
 void Block::resolve_widths(std::span<const int> input_widths) {
   // Outputs of declared widths: nothing to infer, and the inputs need not agree with each other.
   bool inherits = false;
-  for (const Port& p : outputs_) inherits = inherits || p.width == kInheritWidth;
+  for (const Port& p : d_->outputs) inherits = inherits || p.width == kInheritWidth;
   if (inherits) resolve_elementwise_widths(input_widths, false);
 }
 
@@ -91,7 +91,7 @@ void Block::resolve_elementwise_widths(std::span<const int> input_widths, bool s
   const int w = common_input_width(input_widths, scalar_expansion);
   if (w == kInheritWidth) return;
   for (int i = 0; i < num_outputs(); ++i)
-    if (outputs_[i].width == kInheritWidth) outputs_[i].width = w;
+    if (d_->outputs[i].width == kInheritWidth) d_->outputs[i].width = w;
 }
 
 }  // namespace blockflow

@@ -260,7 +260,9 @@ void Simulator::major_step() {
     for (const Call& c : between_updates_) update(c);
     for (int i : between_recorders_) record(i);  // 4. observers
   } else {
-    for (std::size_t i = 0; i < order_calls_.size(); ++i) {  // in sorted order
+    const std::size_t n = order_calls_.size();
+    for (std::size_t i = 0; i < n; ++i) {  // in sorted order
+      if (i + 16 < n) __builtin_prefetch(order_calls_[i + 16].block);
       const int r = order_rates_[i];
       if (r >= 0 ? rate_hit_[r] != 0 : r != kRateConstant) output(order_calls_[i]);
     }

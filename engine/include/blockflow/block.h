@@ -24,6 +24,7 @@
 //               between: update() may read the outputs just computed (ctx.out) instead of
 //               computing them again.
 #include <Eigen/Dense>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
@@ -146,42 +147,45 @@ class Block {
   virtual const std::vector<std::string>* recorded_columns() const { return nullptr; }
 
   // --- declarations, as the builder reads them ---
-  const std::string& id() const { return id_; }
-  const std::string& type() const { return type_; }
-  int num_inputs() const { return static_cast<int>(inputs_.size()); }
-  int num_outputs() const { return static_cast<int>(outputs_.size()); }
-  const Port& input(int i) const { return inputs_[i]; }
-  const Port& output_port(int i) const { return outputs_[i]; }
-  const std::vector<Port>& inputs() const { return inputs_; }
-  const std::vector<Port>& outputs() const { return outputs_; }
+  const std::string& id() const { return d_->id; }
+  const std::string& type() const { return d_->type; }
+  int num_inputs() const { return static_cast<int>(d_->inputs.size()); }
+  int num_outputs() const { return static_cast<int>(d_->outputs.size()); }
+  const Port& input(int i) const { return d_->inputs[i]; }
+  const Port& output_port(int i) const { return d_->outputs[i]; }
+  const std::vector<Port>& inputs() const { return d_->inputs; }
+  const std::vector<Port>& outputs() const { return d_->outputs; }
   int input_index(std::string_view name) const;   // -1 when there is none
   int output_index(std::string_view name) const;  // -1 when there is none
   bool has_direct_feedthrough(int input, int output) const;
-  int continuous_state_size() const { return x_size_; }
-  int discrete_state_size() const { return xd_size_; }
-  int work_size() const { return work_size_; }
-  const SampleTime& sample_time() const { return sample_time_; }
+  int continuous_state_size() const { return d_->x_size; }
+  int discrete_state_size() const { return d_->xd_size; }
+  int work_size() const { return d_->work_size; }
+  const SampleTime& sample_time() const { return d_->sample_time; }
 
   // Identity, set by the Registry (or the DiagramBuilder) after construction.
-  void set_identity(std::string id, std::string type) { id_ = std::move(id); type_ = std::move(type); }
+  void set_identity(std::string id, std::string type) {
+    d_->id = std::move(id);
+    d_->type = std::move(type);
+  }
   // Used by the builder to record resolved widths.
-  void set_input_width(int i, int w) { inputs_[i].width = w; }
-  void set_output_width(int i, int w) { outputs_[i].width = w; }
+  void set_input_width(int i, int w) { d_->inputs[i].width = w; }
+  void set_output_width(int i, int w) { d_->outputs[i].width = w; }
   // Used by the builder to record a resolved (inherited) sample time.
-  void set_sample_time(SampleTime st) { sample_time_ = st; }
+  void set_sample_time(SampleTime st) { d_->sample_time = st; }
 
  protected:
   int add_input(std::string name, int width = kInheritWidth);
   int add_output(std::string name, int width = kInheritWidth);
   void set_direct_feedthrough(int input, int output, bool feeds);
-  void set_no_direct_feedthrough() { no_feedthrough_ = true; }  // outputs depend on state only
-  void set_continuous_state_size(int n) { x_size_ = n; }
-  void set_discrete_state_size(int n) { xd_size_ = n; }
+  void set_no_direct_feedthrough() { d_->no_feedthrough = true; }  // outputs depend on state only
+  void set_continuous_state_size(int n) { d_->x_size = n; }
+  void set_discrete_state_size(int n) { d_->xd_size = n; }
   // Scratch values in the Context (BlockContext::work), zero at the start. Not state: the engine
   // never reads them. Guarantee: output() at a major step (for a discrete block, at a hit) is
   // followed by update() at the same step with no call of the block in between, so output() may
   // leave there what update() needs (a learning block computes its new weights once).
-  void set_work_size(int n) { work_size_ = n; }
+  void set_work_size(int n) { d_->work_size = n; }
   // Common width of the known inputs, allowing width-1 inputs to expand; throws BlockError.
   int common_input_width(std::span<const int> input_widths, bool allow_scalar_expansion) const;
   // The default resolve_widths: every kInheritWidth output takes the common input width.
@@ -189,12 +193,17 @@ class Block {
   void resolve_elementwise_widths(std::span<const int> input_widths, bool scalar_expansion);
 
  private:
-  std::string id_, type_;
-  std::vector<Port> inputs_, outputs_;
-  std::vector<std::pair<int, int>> no_feedthrough_pairs_;
-  bool no_feedthrough_ = false;
-  int x_size_ = 0, xd_size_ = 0, work_size_ = 0;
-  SampleTime sample_time_ = SampleTime::inherited();
+  // Everything the builder reads lives apart from the object, so that a block's own members sit
+  // next to its vtable pointer: in the step loop a small block is one cache line, not three.
+  struct Declarations {
+    std::string id, type;
+    std::vector<Port> inputs, outputs;
+    std::vector<std::pair<int, int>> no_feedthrough_pairs;
+    bool no_feedthrough = false;
+    int x_size = 0, xd_size = 0, work_size = 0;
+    SampleTime sample_time = SampleTime::inherited();
+  };
+  std::unique_ptr<Declarations> d_ = std::make_unique<Declarations>();
 };
 
 }  // namespace blockflow
