@@ -83,6 +83,9 @@ void backprop(const Net& net, const Eigen::Ref<const Eigen::VectorXd>& X_prev,
 // become the momentum memory.
 void apply(Net& net, const Scratch& s, double eta, double alpha, double J_max);
 
+// Eq. (1), one step: X_prev = X, U_prev = U, X = J ⊙ X_prev + B U.
+void advance(const Net& net, Vec& X, Vec& X_prev, const Eigen::Ref<const Eigen::VectorXd>& U, Vec& U_prev);
+
 // --- initial weights ---
 
 // The generator every network block seeds its initial weights with (docs/blocks.md): state

@@ -7,8 +7,11 @@
 
 namespace blockflow::blocks {
 
-// Discrete state: Net | X(k) (N) | X(k−1) (N) | X(k−2) (N) | u(k−1) (M) | u(k−2) (M) | w(k−1),
-// as it stands at the start of hit k. Work: the state as output() leaves it | Scratch.
+// Discrete state: Net | X(k) (N) | X(k−1) (N) | X(k−2) (N) | u(k−1) (M) | u(k−2) (M) | w(k−1) |
+// Z(k−1) (N) | Y(k−1) (L), as it stands at the start of hit k: Z(k−1), Y(k−1) are the forward
+// values of hit k−1 (its snapshot, SPEC §S9.3), kept so that learning at hit k need not compute
+// them again. Work, what output() leaves for update(): the net as learnt at this hit (when it
+// learnt) | 1 if it learnt, else 0 | Scratch. output() reads the state and never writes it.
 namespace {
 struct State {
   State(double* p, const rtnn::Shape& s)
@@ -18,11 +21,14 @@ struct State {
         X2(p + rtnn::Net::size(s) + 2 * s.N, s.N),
         U1(p + rtnn::Net::size(s) + 3 * s.N, s.M),
         U2(p + rtnn::Net::size(s) + 3 * s.N + s.M, s.M),
-        w1(p[rtnn::Net::size(s) + 3 * s.N + 2 * s.M]) {}
-  static int size(const rtnn::Shape& s) { return rtnn::Net::size(s) + 3 * s.N + 2 * s.M + 1; }
+        w1(p[rtnn::Net::size(s) + 3 * s.N + 2 * s.M]),
+        Z1(p + rtnn::Net::size(s) + 3 * s.N + 2 * s.M + 1, s.N),
+        Y1(p + rtnn::Net::size(s) + 4 * s.N + 2 * s.M + 1, s.L) {}
+  static int size(const rtnn::Shape& s) { return rtnn::Net::size(s) + 4 * s.N + 2 * s.M + 1 + s.L; }
   rtnn::Net net;
   rtnn::Vec X, X1, X2, U1, U2;
   double& w1;
+  rtnn::Vec Z1, Y1;
 };
 }  // namespace
 
@@ -42,7 +48,7 @@ RtnnController::RtnnController(const BlockConfig& config, double error_sign)
   set_direct_feedthrough(0, 0, false);                 // strictly proper in u
   if (has_learn_) set_direct_feedthrough(2, 0, false);  // w(k) gates the learning at k+1
   set_discrete_state_size(state_size_);
-  set_work_size(state_size_ + rtnn::Scratch::size(s));
+  set_work_size(rtnn::Net::size(s) + 1 + rtnn::Scratch::size(s));
   set_sample_time(SampleTime::discrete(np_.period, np_.offset));
 }
 
@@ -53,31 +59,41 @@ void RtnnController::initialize(Vector, Vector xd0) const {
 
 void RtnnController::output(const BlockContext& ctx) const {
   const rtnn::Shape& sh = np_.shape;
-  Vector work = ctx.work();
-  work.head(state_size_) = ctx.xd();
-  State st(work.data(), sh);
-  rtnn::Scratch sc(work.data() + state_size_, sh);
+  const int net_size = rtnn::Net::size(sh);
+  double* const xd = const_cast<double*>(ctx.xd().data());  // read only
+  const State st(xd, sh);
+  double* const wk = ctx.work().data();
+  double& learnt = wk[net_size];
+  rtnn::Scratch sc(wk + net_size + 1, sh);
+  learnt = st.w1 > 0.0 ? 1.0 : 0.0;
   if (st.w1 > 0.0) {
-    rtnn::forward(st.net, st.X1, sc);  // the snapshot of hit k−1 (C unchanged since)
-    sc.E = (sign_ * st.w1) * ctx.in(1);
+    std::copy_n(xd, net_size, wk);
+    rtnn::Net next(wk, sh);
+    sc.Z = st.Z1;  // the snapshot of hit k−1: forward at X(k−1), with C as it still is
+    sc.Y = st.Y1;
+    const ConstVector e = ctx.in(1);
+    for (int l = 0; l < sh.L; ++l) sc.E[l] = (sign_ * st.w1) * e[l];
     rtnn::backprop(st.net, st.X2, st.U2, sc);
-    rtnn::apply(st.net, sc, np_.eta, np_.alpha, np_.J_max);
+    rtnn::apply(next, sc, np_.eta, np_.alpha, np_.J_max);
   }
-  rtnn::forward(st.net, st.X, sc);
+  const rtnn::Net net(st.w1 > 0.0 ? wk : xd, sh);  // the weights from now on
+  rtnn::forward(net, st.X, sc);
   ctx.out(0) = sc.Y;
 }
 
 void RtnnController::update(const BlockContext& ctx, Vector xd) const {
-  xd = ctx.work().head(state_size_);
-  State st(xd.data(), np_.shape);
-  const ConstVector u = ctx.in(0);
+  const rtnn::Shape& sh = np_.shape;
+  const int net_size = rtnn::Net::size(sh);
+  const double* const wk = ctx.work().data();
+  if (wk[net_size] != 0.0) std::copy_n(wk, net_size, xd.data());  // the weights learnt at this hit
+  State st(xd.data(), sh);
   st.X2 = st.X1;
   st.U2 = st.U1;
-  st.X1 = st.X;
-  st.U1 = u;
-  st.X = st.net.J.array() * st.X1.array();
-  st.X.noalias() += st.net.B * u;
+  rtnn::advance(st.net, st.X, st.X1, ctx.in(0), st.U1);
   st.w1 = has_learn_ ? ctx.in_scalar(2) : 1.0;
+  const rtnn::Scratch sc(const_cast<double*>(wk) + net_size + 1, sh);  // output()'s forward at X(k)
+  st.Z1 = sc.Z;
+  st.Y1 = sc.Y;
 }
 
 namespace {

@@ -1,6 +1,7 @@
 #include "neural/rtnn_identifier.h"
 
 #include <algorithm>
+#include <cmath>
 #include <utility>
 
 #include "builtin_blocks.h"
@@ -8,7 +9,9 @@
 namespace blockflow::blocks {
 
 // Discrete state: Net | X (N) | X_prev (N) | U_prev (M).
-// Work: a copy of the state as output() leaves it for update() | Scratch | X_f (N).
+// Work, what output() leaves for update(): the net as learnt at this hit (when it learnt) | X̂ (N)
+// | 1 if it learnt, else 0 | Scratch | X_f (N). output() reads the state and never writes it;
+// update() copies the learnt net back only when there is one.
 namespace {
 struct State {
   State(double* p, const rtnn::Shape& s)
@@ -28,6 +31,7 @@ RtnnIdentifier::RtnnIdentifier(const BlockConfig& config)
       linear_prediction_(config.params.string("prediction") == "linear"),
       has_learn_(std::find(config.connected_inputs.begin(), config.connected_inputs.end(), "learn") !=
                  config.connected_inputs.end()),
+      predicts_(config.output_connected("g") || config.output_connected("vf")),
       state_size_(State::size(np_.shape)) {
   const rtnn::Shape& s = np_.shape;
   add_input("u", s.M);
@@ -40,7 +44,7 @@ RtnnIdentifier::RtnnIdentifier(const BlockConfig& config)
   add_output("prediction", s.L);
   for (int o = 0; o < num_outputs(); ++o) set_direct_feedthrough(0, o, false);  // strictly proper in u
   set_discrete_state_size(state_size_);
-  set_work_size(state_size_ + rtnn::Scratch::size(s) + s.N);
+  set_work_size(rtnn::Net::size(s) + s.N + 1 + rtnn::Scratch::size(s) + s.N);
   set_sample_time(SampleTime::discrete(np_.period, np_.offset));
 }
 
@@ -51,56 +55,63 @@ void RtnnIdentifier::initialize(Vector, Vector xd0) const {
 
 void RtnnIdentifier::output(const BlockContext& ctx) const {
   const rtnn::Shape& sh = np_.shape;
-  Vector work = ctx.work();
-  work.head(state_size_) = ctx.xd();
-  State st(work.data(), sh);
-  rtnn::Scratch sc(work.data() + state_size_, sh);
-  rtnn::Vec Xf(work.data() + state_size_ + rtnn::Scratch::size(sh), sh.N);
+  const int net_size = rtnn::Net::size(sh);
+  const State st(const_cast<double*>(ctx.xd().data()), sh);  // read only
+  double* const wk = ctx.work().data();
+  rtnn::Vec X_hat(wk + net_size, sh.N);
+  double& learnt = wk[net_size + sh.N];
+  rtnn::Scratch sc(wk + net_size + sh.N + 1, sh);
+  rtnn::Vec Xf(wk + net_size + sh.N + 1 + rtnn::Scratch::size(sh), sh.N);
 
   const ConstVector T = ctx.in(1);
   const double w = has_learn_ ? ctx.in_scalar(2) : 1.0;
   rtnn::forward(st.net, st.X, sc);
   ctx.out(4) = sc.Y;  // ŷ(k|k−1), before this hit's correction
-  sc.E = T - sc.Y;
+  for (int l = 0; l < sh.L; ++l) sc.E[l] = T[l] - sc.Y[l];
+  learnt = w > 0.0 ? 1.0 : 0.0;
   if (w > 0.0) {
+    std::copy_n(st.net.J.data(), net_size, wk);
+    rtnn::Net next(wk, sh);
     rtnn::backprop(st.net, st.X_prev, st.U_prev, sc, w);  // R (for the correction) unweighted
-    rtnn::apply(st.net, sc, np_.eta, np_.alpha, np_.J_max);
+    rtnn::apply(next, sc, np_.eta, np_.alpha, np_.J_max);
   } else {
     rtnn::backprop_state(st.net, sc);
   }
-  st.X += eta_x_ * sc.R;  // X̂(k)
-  rtnn::forward(st.net, st.X, sc);
+  const rtnn::Net net(w > 0.0 ? wk : const_cast<double*>(ctx.xd().data()), sh);  // the weights from now on
+  for (int n = 0; n < sh.N; ++n) X_hat[n] = st.X[n] + eta_x_ * sc.R[n];  // X̂(k)
+  rtnn::forward(net, X_hat, sc);
   ctx.out(0) = sc.Y;
-  ctx.out(1) = st.X;
+  ctx.out(1) = X_hat;
+  if (!predicts_) return;  // nothing reads g or vf (the direct scheme): N tanh fewer per hit
   Vector g = ctx.out(2);
   Vector vf = ctx.out(3);
-  Xf = st.net.J.array() * st.X.array();
-  if (linear_prediction_) {
-    vf.noalias() = st.net.C * Xf;
-    Xf.setOnes();  // g = C diag(1) B
-  } else {
-    Xf = Xf.array().tanh();
-    vf.noalias() = st.net.C * Xf;
-    Xf = 1.0 - Xf.array().square();
+  // Xf = J ⊙ X̂; vf = C f(Xf); g = C diag(f'(Xf)) B, f = tanh (tangent) or the identity (linear).
+  const double* C = net.C.data();
+  for (int n = 0; n < sh.N; ++n) Xf[n] = net.J[n] * X_hat[n];
+  if (!linear_prediction_)
+    for (int n = 0; n < sh.N; ++n) Xf[n] = std::tanh(Xf[n]);
+  for (int l = 0; l < sh.L; ++l) {
+    double acc = 0.0;
+    for (int n = 0; n < sh.N; ++n) acc += C[l + sh.L * n] * Xf[n];
+    vf[l] = acc;
   }
-  // g = C diag(Xf) B, summed by hand: an Eigen product of three dynamic matrices would
-  // allocate a temporary in the step loop.
+  for (int n = 0; n < sh.N; ++n) Xf[n] = linear_prediction_ ? 1.0 : 1.0 - Xf[n] * Xf[n];
   for (int m = 0; m < sh.M; ++m)
     for (int l = 0; l < sh.L; ++l) {
       double sum = 0.0;
-      for (int n = 0; n < sh.N; ++n) sum += st.net.C(l, n) * Xf(n) * st.net.B(n, m);
+      for (int n = 0; n < sh.N; ++n) sum += C[l + sh.L * n] * Xf[n] * net.B(n, m);
       g[l + sh.L * m] = sum;
     }
 }
 
 void RtnnIdentifier::update(const BlockContext& ctx, Vector xd) const {
-  xd = ctx.work().head(state_size_);  // weights as learnt at this hit, X = X̂(k)
-  State st(xd.data(), np_.shape);
-  const ConstVector u = ctx.in(0);
-  st.X_prev = st.X;
-  st.U_prev = u;
-  st.X = st.net.J.array() * st.X_prev.array();
-  st.X.noalias() += st.net.B * u;
+  const rtnn::Shape& sh = np_.shape;
+  const int net_size = rtnn::Net::size(sh);
+  const double* const wk = ctx.work().data();
+  State st(xd.data(), sh);
+  if (wk[net_size + sh.N] != 0.0) std::copy_n(wk, net_size, xd.data());  // the weights learnt at this hit
+  std::copy_n(wk + net_size, sh.N, st.X.data());                          // X = X̂(k)
+  rtnn::advance(st.net, st.X, st.X_prev, ctx.in(0), st.U_prev);
 }
 
 void register_rtnn_identifier(Registry& registry) {

@@ -37,6 +37,7 @@ class RtnnIdentifier final : public Block {
   double eta_x_;
   bool linear_prediction_;
   bool has_learn_;
+  bool predicts_;  // g or vf connected: the prediction's terms are computed only then
   int state_size_;
 };
 

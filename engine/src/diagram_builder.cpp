@@ -591,7 +591,11 @@ std::unique_ptr<Diagram> build_diagram(const DiagramSpec& spec, const Registry& 
   DiagramBuilder builder;
   builder.set_name(spec.name);
   std::unordered_map<std::string, std::vector<const ConnectionSpec*>> into;  // by destination block
-  for (const auto& c : spec.connections) into[c.to.block].push_back(&c);
+  std::unordered_map<std::string, std::vector<const ConnectionSpec*>> out_of;  // by source block
+  for (const auto& c : spec.connections) {
+    into[c.to.block].push_back(&c);
+    out_of[c.from.block].push_back(&c);
+  }
   for (const auto& h : registry.kept_alive()) builder.keep_alive(h);
   for (const auto& bs : spec.blocks) {
     BlockConfig config;
@@ -602,6 +606,11 @@ std::unique_ptr<Diagram> build_diagram(const DiagramSpec& spec, const Registry& 
         config.connected_inputs.push_back(c->to.port);
         config.input_sources[c->to.port] = c->from.text();
       }
+    if (auto it = out_of.find(bs.id); it != out_of.end())
+      for (const ConnectionSpec* c : it->second)
+        if (std::find(config.connected_outputs.begin(), config.connected_outputs.end(), c->from.port) ==
+            config.connected_outputs.end())
+          config.connected_outputs.push_back(c->from.port);
     auto block = registry.create(bs.type, std::move(config), bs.params, bs.pointer, diags);
     if (block) builder.add_block(bs.id, std::move(block), bs.pointer);
     else builder.ignore_block(bs.id);

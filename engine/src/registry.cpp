@@ -16,6 +16,11 @@ int BlockConfig::highest_numbered_input() const {
   return best;
 }
 
+bool BlockConfig::output_connected(std::string_view port) const {
+  return std::any_of(connected_outputs.begin(), connected_outputs.end(),
+                     [&](const std::string& name) { return name == port || name.empty(); });
+}
+
 Registry::~Registry() {
   types_.clear();  // factories first: their code may live in a plugin library kept alive below
   while (!keep_alive_.empty()) keep_alive_.pop_back();

@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <vector>
 
@@ -28,6 +29,13 @@ struct BlockConfig {
   // to size themselves when no parameter says otherwise.
   std::vector<std::string> connected_inputs;
   std::map<std::string, std::string> input_sources;
+  // The output port names that the diagram connects (each once, in order of first appearance;
+  // "" when a connection names the block without a port, which means its only output). A block
+  // may skip computing an output that nothing reads: no block, scope or observer can see the
+  // values of an unconnected output. output_connected(port) is true for a connected port, and
+  // for every port when a connection names none.
+  std::vector<std::string> connected_outputs;
+  bool output_connected(std::string_view port) const;
   // The highest N among connected inputs named u1, u2, ... (0 when none).
   int highest_numbered_input() const;
 };
