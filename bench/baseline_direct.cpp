@@ -131,8 +131,8 @@ DirectMetrics run_direct_baseline(const DirectSettings& s, const DirectWeights& 
   std::array<Rtnn<1>, 2> id{Rtnn<1>(w.id[0]), Rtnn<1>(w.id[1])};
   std::array<Rtnn<N>, 2> fb{Rtnn<N>(w.fb[0]), Rtnn<N>(w.fb[1])};
   std::array<Rtnn<1>, 2> ff{Rtnn<1>(w.ff[0]), Rtnn<1>(w.ff[1])};
-  Snapshot<N> fb_snap;
-  Snapshot<1> ff_snap;
+  std::array<Snapshot<N>, 2> fb_snap;  // each controller's forward values at the last step
+  std::array<Snapshot<1>, 2> ff_snap;
   std::array<VecN, 2> X_hat;  // the identifiers' corrected states
   std::array<double, 2> yhat{};
   int c_prev = 0;  // the controller pair that produced u(k-1)
@@ -168,18 +168,35 @@ DirectMetrics run_direct_baseline(const DirectSettings& s, const DirectWeights& 
     // 3. the pair that produced u(k-1) learns from its snapshot (§S9.3): e_u = sgn(plant) e_c
     if (k >= 1) {
       const double e_c = r_n - y_n;
-      ff[c_prev].learn(+e_c, ff_snap.Z, ff_snap.Y, ff_snap.X_prev, ff_snap.U_prev, s.eta, s.alpha, s.J_max);
-      fb[c_prev].learn(-e_c, fb_snap.Z, fb_snap.Y, fb_snap.X_prev, fb_snap.U_prev, s.eta, s.alpha, s.J_max);
+      Snapshot<1>& fs = ff_snap[c_prev];
+      Snapshot<N>& bs = fb_snap[c_prev];
+      ff[c_prev].learn(+e_c, fs.Z, fs.Y, fs.X_prev, fs.U_prev, s.eta, s.alpha, s.J_max);
+      fb[c_prev].learn(-e_c, bs.Z, bs.Y, bs.X_prev, bs.U_prev, s.eta, s.alpha, s.J_max);
     }
-    // 4. the active pair's outputs, and their snapshots
-    fb_snap.Y = fb[c].forward(fb[c].X, fb_snap.Z);
-    fb_snap.X_prev = fb[c].X_prev;
-    fb_snap.U_prev = fb[c].U_prev;
-    ff_snap.Y = ff[c].forward(ff[c].X, ff_snap.Z);
-    ff_snap.X_prev = ff[c].X_prev;
-    ff_snap.U_prev = ff[c].U_prev;
+    // 4. the controllers' outputs, and their snapshots: eq. (13), U = sum_i w_i (-N_FB,i + N_FF,i),
+    //    evaluates both pairs (as the diagram does); active_pair_only skips the one whose crisp
+    //    weight is 0, which gives the same numbers
+    const std::array<double, 2> w_c{c == 0 ? 1.0 : 0.0, c == 0 ? 0.0 : 1.0};
+    for (int i = 0; i < 2; ++i) {
+      if (s.active_pair_only && i != c) continue;
+      fb_snap[i].Y = fb[i].forward(fb[i].X, fb_snap[i].Z);
+      fb_snap[i].X_prev = fb[i].X_prev;
+      fb_snap[i].U_prev = fb[i].U_prev;
+      ff_snap[i].Y = ff[i].forward(ff[i].X, ff_snap[i].Z);
+      ff_snap[i].X_prev = ff[i].X_prev;
+      ff_snap[i].U_prev = ff[i].U_prev;
+    }
+    double u_mix, nfb, nff;
+    if (s.active_pair_only) {
+      nfb = fb_snap[c].Y;
+      nff = ff_snap[c].Y;
+      u_mix = -nfb + nff;
+    } else {
+      nfb = w_c[0] * fb_snap[0].Y + w_c[1] * fb_snap[1].Y;
+      nff = w_c[0] * ff_snap[0].Y + w_c[1] * ff_snap[1].Y;
+      u_mix = w_c[0] * (-fb_snap[0].Y + ff_snap[0].Y) + w_c[1] * (-fb_snap[1].Y + ff_snap[1].Y);
+    }
     // 5. the control (§S9.1), limited (§S4)
-    const double u_mix = -fb_snap.Y + ff_snap.Y;
     const double u = std::clamp(s.Ku * u_mix, -s.umax, s.umax);
     // the records of this step, and the MSE% sums (§S11)
     const double e = r - y;
@@ -187,7 +204,7 @@ DirectMetrics run_direct_baseline(const DirectSettings& s, const DirectWeights& 
     den_all += r * r;
     if (k < first_end) num_first += e * e, den_first += r * r;
     if (k >= last_begin) num_last += e * e, den_last += r * r;
-    rows[k] = {t, r, y, u, y_n, yhat[a], yhat[0], yhat[1], fb_snap.Y, ff_snap.Y, u_mix,
+    rows[k] = {t, r, y, u, y_n, yhat[a], yhat[0], yhat[1], nfb, nff, u_mix,
                den_all > 0.0 ? 100.0 * num_all / den_all : 0.0};
     // 6. every network advances (§S9.2 step 6)
     const Vec1 u_n(u / s.Ku), r_in(r_n);

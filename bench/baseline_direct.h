@@ -11,7 +11,8 @@
 //   identifier state correction X̂ = X + eta_x R (§S7); crisp rules: the identifier sign(y)
 //   (§S8), the controller pair sign(r) (§S8); controllers learn from their snapshot of the step
 //   before with E = ±(r_n − y_n) (§S9.3); u = clip(Ku (−N_FB + N_FF), ±umax) (§S9.1).
-//   per step k (§S9.2): identifiers, controller learning, controller forward, u, advance all six,
+//   per step k (§S9.2): identifiers, controller learning, both pairs' forward weighted by the
+//   rule (eq. 13; active_pair_only: the active pair's only), u, advance all six,
 //   then the plant over [t_k, t_k+1) with u held.
 //
 // The same work as the engine running diagrams/fig1_direct.json: one row per step of what its
@@ -55,6 +56,10 @@ struct DirectSettings {
   double amplitude = 10.0, frequency = 1.0;  // r = 10 sin t (SPEC §S3)
   double Ys = 12.0, Ku = 400.0, umax = 100.0;  // SPEC §S4, §S9.5
   double eta = 0.01, alpha = 0.01, eta_x = 1.0, J_max = 0.999;
+  // false: eq. (13) as written and as the diagram computes it, both controller pairs evaluated
+  // and weighted by the crisp rule; true: only the active pair (what a hand-written loop that
+  // knows the rule is crisp may do; the same numbers, since the other pair's weight is 0).
+  bool active_pair_only = false;
   MotorParams motor;
   BacklashParams gear;
   long long steps() const;  // control steps in [0, t_end)

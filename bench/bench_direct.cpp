@@ -31,8 +31,9 @@ void direct_engine(benchmark::State& state) {
   state.counters["steps"] = static_cast<double>(steps);
 }
 
-void direct_baseline(benchmark::State& state) {
-  const DirectSettings s;
+void direct_baseline(benchmark::State& state, bool active_pair_only) {
+  DirectSettings s;
+  s.active_pair_only = active_pair_only;
   const DirectWeights w = direct_weights_from_seed(fig1().spec.parameters.at("seed").get<std::uint64_t>());
   std::vector<DirectRow> rows(static_cast<std::size_t>(s.steps()));
   for (auto _ : state) {
@@ -44,7 +45,11 @@ void direct_baseline(benchmark::State& state) {
 }
 
 BENCHMARK(direct_engine)->Name("direct/engine")->Unit(benchmark::kMillisecond);
-BENCHMARK(direct_baseline)->Name("direct/baseline")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(direct_baseline, both_pairs, false)->Name("direct/baseline")->Unit(benchmark::kMillisecond);
+// Not in the ratio: the shortcut that evaluates only the controller pair whose crisp weight is 1.
+BENCHMARK_CAPTURE(direct_baseline, active_pair_only, true)
+    ->Name("direct/baseline_active_pair_only")
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace blockflow::bench

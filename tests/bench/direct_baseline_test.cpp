@@ -85,3 +85,27 @@ TEST(DirectBaseline, generator_is_fnv1a_and_splitmix64) {
 
 }  // namespace
 }  // namespace blockflow::bench
+
+namespace blockflow::bench {
+namespace {
+
+// Evaluating only the active controller pair (the other's crisp weight is 0) changes nothing:
+// the benchmark's shortcut variant computes the same numbers, bit for bit, over a whole run.
+TEST(DirectBaseline, active_pair_only_gives_the_same_numbers) {
+  DirectSettings both, active;
+  active.active_pair_only = true;
+  const DirectWeights w = direct_weights_from_seed(1);
+  std::vector<DirectRow> a(static_cast<std::size_t>(both.steps())), b(a.size());
+  const DirectMetrics ma = run_direct_baseline(both, w, a.data());
+  const DirectMetrics mb = run_direct_baseline(active, w, b.data());
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    ASSERT_EQ(a[k].u, b[k].u) << "step " << k;
+    ASSERT_EQ(a[k].y, b[k].y) << "step " << k;
+    ASSERT_EQ(a[k].nfb, b[k].nfb) << "step " << k;
+    ASSERT_EQ(a[k].nff, b[k].nff) << "step " << k;
+  }
+  EXPECT_EQ(ma.mse_total, mb.mse_total);
+}
+
+}  // namespace
+}  // namespace blockflow::bench
