@@ -6,7 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include "baseline_direct.h"
-#include "engine_runs.h"
+#include "bench_engine_loop.h"
 
 namespace blockflow::bench {
 namespace {
@@ -16,20 +16,7 @@ const LoadedDiagram& fig1() {
   return d;
 }
 
-void direct_engine(benchmark::State& state) {
-  const LoadedDiagram& d = fig1();
-  const long long rows = DirectSettings{}.steps();
-  long long steps = 0;
-  BufferObserver recorded(rows);
-  for (auto _ : state) {
-    Simulator sim(*d.diagram, d.spec.simulation);
-    sim.add_observer(&recorded);
-    sim.run();
-    benchmark::DoNotOptimize(recorded.rows(0).data());
-    steps = sim.steps();
-  }
-  state.counters["steps"] = static_cast<double>(steps);
-}
+void direct_engine(benchmark::State& state) { run_engine_iterations(state, fig1(), DirectSettings{}.steps()); }
 
 void direct_baseline(benchmark::State& state, bool active_pair_only) {
   DirectSettings s;

@@ -8,7 +8,7 @@
 #include <benchmark/benchmark.h>
 
 #include "baseline_open_loop.h"
-#include "engine_runs.h"
+#include "bench_engine_loop.h"
 
 namespace blockflow::bench {
 namespace {
@@ -18,20 +18,7 @@ const LoadedDiagram& open_loop() {
   return d;
 }
 
-void open_loop_engine(benchmark::State& state) {
-  const LoadedDiagram& d = open_loop();
-  const long long rows = OpenLoopSettings{}.periods();
-  long long steps = 0;
-  BufferObserver recorded(rows);
-  for (auto _ : state) {
-    Simulator sim(*d.diagram, d.spec.simulation);
-    sim.add_observer(&recorded);
-    sim.run();
-    benchmark::DoNotOptimize(recorded.rows(0).data());
-    steps = sim.steps();
-  }
-  state.counters["steps"] = static_cast<double>(steps);
-}
+void open_loop_engine(benchmark::State& state) { run_engine_iterations(state, open_loop(), OpenLoopSettings{}.periods()); }
 
 void open_loop_baseline(benchmark::State& state) {
   const OpenLoopSettings s;
