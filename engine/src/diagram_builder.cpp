@@ -1,6 +1,7 @@
 #include "blockflow/diagram_builder.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -597,6 +598,23 @@ std::unique_ptr<Diagram> build_diagram(const DiagramSpec& spec, const Registry& 
     out_of[c.from.block].push_back(&c);
   }
   for (const auto& h : registry.kept_alive()) builder.keep_alive(h);
+  // "block.port" for a connection's source; a connection that names only the block means its
+  // only output, named here from the type's documented ports so that a scope's column reads
+  // "hold.y" either way (the text as written when the type documents no single output).
+  std::unordered_map<std::string, std::string> type_of;
+  for (const auto& bs : spec.blocks) type_of.emplace(bs.id, bs.type);
+  const auto source_text = [&](const PortRef& from) {
+    if (!from.port.empty()) return from.text();
+    auto t = type_of.find(from.block);
+    const BlockTypeInfo* info = t == type_of.end() ? nullptr : registry.find(t->second);
+    if (!info || info->outputs.size() != 1) return from.text();
+    const std::string& name = info->outputs[0].name;  // "y"; not a pattern such as "y1 ... yn"
+    const bool plain = !name.empty() && std::all_of(name.begin(), name.end(), [](unsigned char ch) {
+      return std::isalnum(ch) || ch == '_';
+    });
+    if (plain) return from.block + "." + name;
+    return from.text();
+  };
   for (const auto& bs : spec.blocks) {
     BlockConfig config;
     config.id = bs.id;
@@ -604,7 +622,7 @@ std::unique_ptr<Diagram> build_diagram(const DiagramSpec& spec, const Registry& 
     if (auto it = into.find(bs.id); it != into.end())
       for (const ConnectionSpec* c : it->second) {
         config.connected_inputs.push_back(c->to.port);
-        config.input_sources[c->to.port] = c->from.text();
+        config.input_sources[c->to.port] = source_text(c->from);
       }
     if (auto it = out_of.find(bs.id); it != out_of.end())
       for (const ConnectionSpec* c : it->second)

@@ -248,9 +248,11 @@ ScopeReport compare_tables(const std::string& scope, const Table& expected, cons
       double err = error_of(a);
       const double bound = tol.atol + tol.rtol * (std::isfinite(e) ? std::fabs(e) : 0.0);
       if (err > bound && tol.time_tol > 0) {
-        // An event may shift by up to time_tol: accept a nearby sample that matches.
-        for (std::size_t j = i; j-- > 0 && actual.t[i] - actual.t[j] <= tol.time_tol;) err = std::min(err, error_of(actual.rows[j][ca]));
-        for (std::size_t j = i + 1; j < n && actual.t[j] - actual.t[i] <= tol.time_tol; ++j)
+        // An event may shift by up to time_tol: accept a nearby sample that matches. The slack
+        // lets time_tol = one period reach the next sample although 1.01 - 1.0 > 0.01 in doubles.
+        const double reach = tol.time_tol * (1.0 + 1e-9) + 1e-12 * std::max(1.0, std::fabs(actual.t[i]));
+        for (std::size_t j = i; j-- > 0 && actual.t[i] - actual.t[j] <= reach;) err = std::min(err, error_of(actual.rows[j][ca]));
+        for (std::size_t j = i + 1; j < n && actual.t[j] - actual.t[i] <= reach; ++j)
           err = std::min(err, error_of(actual.rows[j][ca]));
       }
       ++s.samples;

@@ -129,8 +129,31 @@ TEST_F(Cli, NonFiniteSignalStopsTheRunWithExit3AndNamesBlockPortAndTime) {
   EXPECT_NE(out.find("error[run.nonfinite] block 'inv' (product) output y is infinite at t = 0.5 s"), std::string::npos) << out;
   // The rows of the finished steps are kept, and the summary says the run did not complete.
   EXPECT_EQ(lines(dir_ / "out" / "log.csv"), 6u);  // header + t = 0 ... 0.4
+  // The step at t = 0.5 did not finish: the message says "before", not "up to".
+  EXPECT_NE(out.find("the rows before t = 0.5 s are in"), std::string::npos) << out;
   auto summary = nlohmann::json::parse(slurp(dir_ / "out" / "summary.json"));
   EXPECT_FALSE(summary["completed"].get<bool>());
+}
+
+TEST_F(Cli, UsageErrorsAreListedLikeEveryOtherProblem) {
+  std::string out;
+  EXPECT_EQ(run_cli("validate x.json --bogus", &out), 2) << out;
+  EXPECT_NE(out.find("error[cli.usage] "), std::string::npos) << out;
+  EXPECT_NE(out.find("--bogus"), std::string::npos) << out;
+  EXPECT_EQ(run_cli("run", &out), 2) << out;
+  EXPECT_NE(out.find("error[cli.usage] "), std::string::npos) << out;
+}
+
+// The one-line list shows each type's first sentence whole: an abbreviation such as "eq." does
+// not end it.
+TEST_F(Cli, BlocksListShowsWholeFirstSentences) {
+  std::string out;
+  ASSERT_EQ(run_cli("blocks", &out), 0);
+  const auto at = ("\n" + out).find("\nindirect_control ");
+  ASSERT_NE(at, std::string::npos) << out;
+  const std::string line = out.substr(at, out.find('\n', at) - at);
+  EXPECT_EQ(line.find("eq\n"), std::string::npos);
+  EXPECT_GT(line.size(), std::string("indirect_control   neural      Indirect adaptive law, eq").size()) << line;
 }
 
 TEST_F(Cli, ValidateBlocksAndGraph) {

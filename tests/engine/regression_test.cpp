@@ -60,6 +60,19 @@ TEST(Regression, TimeToleranceAcceptsAnEventShiftedByOneSample) {
   EXPECT_FALSE(compare_tables("s", expected, actual, c).ok());
 }
 
+// The sample times of a 0.01 s scope are k * 0.01 in doubles, so one period apart can be more
+// than 0.01 (1.01 - 1.0 = 0.010000000000000009): time_tol = one period must still reach it.
+TEST(Regression, TimeToleranceOfOnePeriodReachesTheNextSampleDespiteRounding) {
+  const auto expected = table({0.99, 1.0, 1.01, 1.02}, {0, 1, 1, 1});
+  const auto actual = table({0.99, 1.0, 1.01, 1.02}, {0, 0, 1, 1});
+  ASSERT_GT(1.01 - 1.0, 0.01);
+  TestConfig c;
+  c.tolerance = {1e-9, 0, 0.01};
+  EXPECT_TRUE(compare_tables("s", expected, actual, c).ok());
+  c.tolerance.time_tol = 0.0099;
+  EXPECT_FALSE(compare_tables("s", expected, actual, c).ok());
+}
+
 TEST(Regression, PerSignalToleranceOverridesTheDiagramsOwn) {
   TestConfig c;
   c.tolerance = {1e-9, 0, 0};
@@ -162,6 +175,16 @@ TEST_F(RegressionCli, AChangeWithinTheToleranceStillPasses) {
   s.replace(s.find("\"test\": {\"atol\": 1e-3}"), 22, "\"test\": {\"atol\": 1e-3, \"signals\": {\"log.y\": {\"atol\": 1e-4}}}");
   write(s);
   EXPECT_EQ(run_cli("test " + diagram(), &out), 1) << out;
+}
+
+TEST_F(RegressionCli, APerSignalToleranceForNoRecordedColumnFails) {
+  ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
+  std::string s = original_;
+  s.insert(s.find("\"simulation\""), "\"test\": {\"signals\": {\"log.zz\": {\"atol\": 1}}},\n  ");
+  write(s);
+  std::string out;
+  EXPECT_EQ(run_cli("test " + diagram(), &out), 1) << out;
+  EXPECT_NE(out.find("test.signals: \"log.zz\" names no recorded column"), std::string::npos) << out;
 }
 
 TEST_F(RegressionCli, UpdateSaysWhatChanged) {

@@ -60,6 +60,16 @@ TEST(Scope, ColumnsDefaultToTheSources) {
   EXPECT_EQ(tr.rows[0], (std::vector<double>{1.0, 2.0, 3.0}));
 }
 
+// "from": "b" (the block alone) means its only output: the column is still "b.y".
+TEST(Scope, ColumnsAreNamedBlockDotPortWhenTheConnectionNamesOnlyTheBlock) {
+  auto r = run_json(diagram(R"([
+      {"id": "a", "type": "constant", "params": {"value": 1}},
+      {"id": "b", "type": "constant", "params": {"value": [2, 3]}},
+      {"id": "log", "type": "scope", "params": {"period": 0.5, "plots": [{"file": "p.png", "signals": ["b.y[1]"]}]}}])",
+                            R"([{"from": "a", "to": "log.u1"}, {"from": "b", "to": "log.u2"}])"));
+  EXPECT_EQ(r.recorder.trace("log").columns, (std::vector<std::string>{"a.y", "b.y[0]", "b.y[1]"}));
+}
+
 TEST(Scope, LabelsNameTheColumns) {
   auto r = run_json(diagram(R"([
       {"id": "a", "type": "constant", "params": {"value": 1}},

@@ -14,6 +14,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -250,8 +251,10 @@ int cmd_run(const Common& c, const std::string& out_opt, bool quiet, bool no_plo
   }
   if (code != kExitOk) {
     std::fprintf(stderr, "%s\n", error.c_str());
-    std::fprintf(stderr, "blockflow: the run did not complete; the rows up to t = %s s are in %s/ (summary.json: \"completed\": false)\n",
-                 seconds_text(sim->context().t).c_str(), out.string().c_str());
+    // Interrupted: the step at t finished and its rows are written. Failed: the step at t did not
+    // finish, so its rows are not.
+    std::fprintf(stderr, "blockflow: the run did not complete; the rows %s t = %s s are in %s/ (summary.json: \"completed\": false)\n",
+                 sim->stopped() ? "up to" : "before", seconds_text(sim->context().t).c_str(), out.string().c_str());
     return code;
   }
   if (!quiet)
@@ -321,6 +324,18 @@ void print_markdown(const bf::Registry& registry) {
   }
 }
 
+// The first sentence of a block type's doc, for the one-line list: it ends at a line break or at
+// ". " before a capital letter, so that "eq. (14)" or "u2 ..." do not cut it short.
+std::string first_sentence(const std::string& doc) {
+  std::size_t end = doc.find('\n');
+  for (std::size_t i = doc.find(". "); i != std::string::npos && i < end; i = doc.find(". ", i + 1))
+    if (i + 2 < doc.size() && std::isupper(static_cast<unsigned char>(doc[i + 2]))) {
+      end = i;
+      break;
+    }
+  return doc.substr(0, end);
+}
+
 int cmd_blocks(const std::string& type, bool markdown, const std::vector<std::string>& plugins) {
   Blocks blocks(plugins);
   if (!blocks.problems.empty()) {
@@ -334,7 +349,7 @@ int cmd_blocks(const std::string& type, bool markdown, const std::vector<std::st
   }
   if (type.empty()) {
     for (const auto* info : registry.types()) {
-      std::string first = info->doc.substr(0, std::min(info->doc.find(". "), info->doc.find('\n')));
+      std::string first = first_sentence(info->doc);
       std::string from = info->owner == "builtin" ? "" : "  [" + info->owner + "]";
       std::printf("%-18s %-11s %s%s\n", info->type.c_str(), info->category.c_str(), first.c_str(), from.c_str());
     }
@@ -505,7 +520,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
+    // In the format of every other problem, so that scripts can read one format.
+    std::fprintf(stderr, "error[cli.usage] %s\nRun with --help for more information.\n", e.what());
     return kExitInvalid;
   }
   auto logger = spdlog::stderr_color_mt("blockflow");

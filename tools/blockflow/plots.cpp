@@ -286,6 +286,8 @@ nlohmann::json make_plots(const std::vector<PlotJob>& jobs, const fs::path& out,
     bool warn = false;  // a failure worth its own line on stderr
     if (!run.enabled) {
       why = "--no-plots";
+      std::error_code ec;
+      fs::remove(out / plot.script(), ec);  // no script either: an earlier run's goes
     } else if (std::string error = write_atomically(out / plot.script(), gnuplot_script(job, diagram_name)); !error.empty()) {
       why = "cannot write its gnuplot script: " + error;
       warn = true;

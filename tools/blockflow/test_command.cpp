@@ -142,6 +142,16 @@ Outcome test_one(const fs::path& file, bool update) {
         body += describe(r);
       }
     }
+    // A per-signal tolerance must name a recorded column: a typo must not be silently ignored.
+    for (const auto& [sig, tol] : config.signals) {
+      bool found = false;
+      for (const auto& trace : rec.traces())
+        for (const auto& column : trace.columns) found = found || trace.id + "." + column == sig;
+      if (!found) {
+        body += "  test.signals: \"" + sig + "\" names no recorded column (expected <scope id>.<column>)\n";
+        ok = false;
+      }
+    }
     const auto metrics = sim.metrics();
     for (const auto& x : config.expectations) {
       const std::string id = x.key.substr(std::string("metrics.").size());
