@@ -22,6 +22,8 @@ class UnitDelay final : public Block {
   explicit UnitDelay(const Params& params);
   void initialize(Vector x0, Vector xd0) const override;
   void output(const BlockContext& ctx) const override;
+  // Before the first hit (offset > 0) the output is already `initial`, as in Simulink.
+  void initial_outputs(const BlockContext& ctx) const override { output(ctx); }
   void update(const BlockContext& ctx, Vector xd) const override;
   // Sizes y and the state from u when `initial` did not.
   void resolve_widths(std::span<const int> input_widths) override;

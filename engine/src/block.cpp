@@ -18,6 +18,8 @@ void Block::update(const BlockContext&, Vector) const {}
 
 void Block::report_metrics(const BlockContext&, std::vector<Metric>&) const {}
 
+void Block::initial_outputs(const BlockContext&) const {}
+
 double Block::next_time_event(double) const { return std::numeric_limits<double>::infinity(); }
 
 int Block::add_input(std::string name, int width) {

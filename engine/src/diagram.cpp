@@ -25,6 +25,8 @@ Context Diagram::make_context() const {
     const BlockLayout& L = layouts_[b];
     blocks_[b]->initialize(Vector(c.x.data() + L.x_offset, L.x_size), Vector(c.xd.data() + L.xd_offset, L.xd_size));
   }
+  for (int b = 0; b < num_blocks(); ++b)
+    blocks_[b]->initial_outputs(BlockContext(c.t, c.signals.data(), layouts_[b], c.x.data(), c.xd.data(), c.work.data()));
   return c;
 }
 

@@ -127,7 +127,9 @@ std::unique_ptr<Block> Registry::create(const std::string& type, BlockConfig con
       if (name.find(type) != std::string::npos || type.find(name) != std::string::npos) near += (near.empty() ? "" : ", ") + name;
     diags.add("block.unknown_type", block_pointer + "/type",
               "block '" + config.id + "' has unknown type '" + type + "'" +
-                  (near.empty() ? "" : "; did you mean: " + near) + " (`blockflow blocks` lists the types)");
+                  (near.empty() ? "" : "; did you mean: " + near) +
+                  " (`blockflow blocks` lists the types; a plugin's types need the plugin loaded: the diagram's "
+                  "\"plugins\" or --plugin)");
     return nullptr;
   }
   const std::size_t before = diags.size();

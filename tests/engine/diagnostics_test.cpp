@@ -37,7 +37,7 @@ TEST(Diagnostics, GarbageBytesAreShownEscaped) {
 TEST(Diagnostics, UnknownType) {
   EXPECT_EQ(only(diagram(R"([{"id": "g", "type": "gian"}])", "[]")),
             "error[block.unknown_type] /blocks/0/type: block 'g' has unknown type 'gian' (`blockflow blocks` lists "
-            "the types) (line 2)");
+            "the types; a plugin's types need the plugin loaded: the diagram's \"plugins\" or --plugin) (line 2)");
 }
 
 TEST(Diagnostics, UnknownParameterListsTheKnownOnes) {

@@ -187,6 +187,16 @@ TEST_F(RegressionCli, APerSignalToleranceForNoRecordedColumnFails) {
   EXPECT_NE(out.find("test.signals: \"log.zz\" names no recorded column"), std::string::npos) << out;
 }
 
+// A run's output folder beside the diagram (out/lag/summary.json) is not taken for a diagram.
+TEST_F(RegressionCli, AFolderSkipsTheOutputFoldersOfRuns) {
+  ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
+  ASSERT_EQ(run_cli("run -q --no-plots " + diagram() + " --out " + (dir_ / "out" / "lag").string()), 0);
+  ASSERT_TRUE(fs::exists(dir_ / "out" / "lag" / "summary.json"));
+  std::string out;
+  EXPECT_EQ(run_cli("test " + dir_.string(), &out), 0) << out;
+  EXPECT_NE(out.find("blockflow test: 1 diagram, 1 passed"), std::string::npos) << out;
+}
+
 TEST_F(RegressionCli, UpdateSaysWhatChanged) {
   ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
   write(changed());

@@ -80,6 +80,24 @@ TEST(UnitDelay, HonoursTheOffset) {
   for (std::size_t k = 1; k < z.size(); ++k) EXPECT_EQ(z[k], t[k - 1]) << "k = " << k;
 }
 
+// Before its first hit at t = offset the delay already outputs `initial` (Simulink's initial
+// condition), not 0: a scope recording every major step sees it from t = 0.
+TEST(UnitDelay, OutputsInitialBeforeItsFirstHit) {
+  auto r = run_json(R"({"blockflow": 1, "simulation": {"t_end": 0.3, "solver": "rk4", "max_step": 0.05},
+    "blocks": [{"id": "c", "type": "constant", "params": {"value": 5}},
+               {"id": "z", "type": "unit_delay", "params": {"period": 0.1, "offset": 0.05, "initial": 3}},
+               {"id": "log", "type": "scope"}],
+    "connections": [{"from": "c.y", "to": "z.u"}, {"from": "z.y", "to": "log.u1"}]})");
+  const auto& tr = r.recorder.trace("log");
+  const auto z = tr.column("z.y");
+  ASSERT_EQ(tr.t.size(), 7u);  // 0, 0.05, ..., 0.3
+  EXPECT_EQ(tr.t[0], 0.0);
+  EXPECT_EQ(z[0], 3.0);  // before the first hit at 0.05
+  EXPECT_EQ(z[1], 3.0);  // the first hit: the initial sample
+  EXPECT_EQ(z[2], 3.0);  // held
+  EXPECT_EQ(z[3], 5.0);  // t = 0.15: u of the hit at 0.05
+}
+
 TEST(UnitDelay, RejectsAnOffsetOfAWholePeriod) {
   const std::string message =
       expect_rejected(diagram(R"([

@@ -25,7 +25,7 @@ struct Outcome {
 };
 
 // Diagram files under the given paths: files as given, folders searched recursively for
-// *.json, skipping golden folders named "expected".
+// *.json, skipping golden folders named "expected" and run output folders (with a summary.json).
 std::vector<fs::path> collect(const std::vector<std::string>& paths, std::string& error) {
   std::vector<fs::path> out;
   for (const auto& p : paths) {
@@ -35,7 +35,9 @@ std::vector<fs::path> collect(const std::vector<std::string>& paths, std::string
     } else if (fs::is_directory(p, ec)) {
       std::vector<fs::path> found;
       for (auto it = fs::recursive_directory_iterator(p, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
-        if (it->is_directory() && it->path().filename() == "expected") {
+        // Golden folders, and the output folders of runs (a summary.json in them), hold no diagrams.
+        std::error_code probe;
+        if (it->is_directory() && (it->path().filename() == "expected" || fs::exists(it->path() / "summary.json", probe))) {
           it.disable_recursion_pending();
           continue;
         }

@@ -115,6 +115,11 @@ class Block {
 
   // --- run time (const: all changing values are in the Context) ---
   virtual void initialize(Vector x0, Vector xd0) const;
+  // The outputs before the block first computes them, that is before a discrete block's first
+  // hit when its offset is > 0 (a block computes its outputs at t = 0 otherwise). Called once
+  // per Context, after initialize(), with the initial state; it must not read inputs (nothing
+  // has computed them yet). The default leaves the outputs 0. unit_delay writes its `initial`.
+  virtual void initial_outputs(const BlockContext& ctx) const;
   virtual void output(const BlockContext& ctx) const = 0;
   virtual void derivatives(const BlockContext& ctx, Vector xdot) const;
   // xd holds the current discrete state on entry; write the next one into it.
