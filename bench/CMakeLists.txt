@@ -14,7 +14,11 @@ target_compile_definitions(blockflow_bench_support PRIVATE BLOCKFLOW_SOURCE_DIR=
 add_executable(blockflow_peak_rss peak_rss.cpp)
 
 if(BLOCKFLOW_BUILD_BENCH)
-  find_package(benchmark REQUIRED)
+  find_package(benchmark QUIET)
+endif()
+if(BLOCKFLOW_BUILD_BENCH AND NOT benchmark_FOUND)
+  message(STATUS "Google Benchmark (libbenchmark-dev) not found: the benchmarks are not built (tools/bench installs it)")
+elseif(BLOCKFLOW_BUILD_BENCH)
   file(GLOB BLOCKFLOW_BENCH_SOURCES CONFIGURE_DEPENDS bench_*.cpp)
   add_executable(blockflow_bench ${BLOCKFLOW_BENCH_SOURCES})
   target_link_libraries(blockflow_bench PRIVATE blockflow_baselines blockflow_bench_support benchmark::benchmark)

@@ -624,6 +624,7 @@ std::unique_ptr<Diagram> build_diagram(const DiagramSpec& spec, const Registry& 
         config.connected_inputs.push_back(c->to.port);
         config.input_sources[c->to.port] = source_text(c->from);
       }
+    config.outputs_known = true;
     if (auto it = out_of.find(bs.id); it != out_of.end())
       for (const ConnectionSpec* c : it->second)
         if (std::find(config.connected_outputs.begin(), config.connected_outputs.end(), c->from.port) ==

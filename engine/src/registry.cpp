@@ -17,6 +17,7 @@ int BlockConfig::highest_numbered_input() const {
 }
 
 bool BlockConfig::output_connected(std::string_view port) const {
+  if (!outputs_known) return true;
   return std::any_of(connected_outputs.begin(), connected_outputs.end(),
                      [&](const std::string& name) { return name == port || name.empty(); });
 }

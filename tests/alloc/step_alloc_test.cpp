@@ -1,14 +1,18 @@
-// The step loop does no heap allocation. This binary replaces the global operator new (every
-// form) with one that counts while counting is switched on, and runs every diagram under
-// diagrams/ -- found when the test runs, so a diagram added later is covered without a change
-// here -- the way `blockflow run` does (the diagram's plugins loaded, CSV files written to a
-// temporary folder): a first, short advance_to lets every buffer reach its size, then counting
-// covers advance_to(t_end), outputs, solver stages, updates and observers included.
+// The step loop does no heap allocation. This binary replaces malloc and its relatives (calloc,
+// realloc, aligned_alloc, memalign, posix_memalign) and every form of the global operator new
+// with ones that count while counting is switched on -- so an allocation is seen whether it comes
+// through operator new or straight from malloc, as Eigen's dynamic-size temporaries do -- and
+// runs every diagram under diagrams/ -- found when the test runs, so a diagram added later is
+// covered without a change here -- the way `blockflow run` does (the diagram's plugins loaded,
+// CSV files written to a temporary folder): a first, short advance_to lets every buffer reach its
+// size, then counting covers advance_to(t_end), outputs, solver stages, updates and observers.
 #include <execinfo.h>
+#include <Eigen/Dense>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
@@ -23,44 +27,88 @@
 #include "blockflow/registry.h"
 #include "blockflow/simulator.h"
 
+// Counting happens at the bottom, in malloc and its relatives, replaced here (glibc's own
+// implementations stay reachable as __libc_malloc and friends): so an allocation is seen whether
+// it comes through operator new or straight from malloc, as Eigen's dynamic-size temporaries do.
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+void __libc_free(void*);
+}
+
 namespace {
 std::atomic<bool> g_counting{false};
 std::atomic<long long> g_allocations{0};
 bool g_backtraces = false;  // BLOCKFLOW_ALLOC_BACKTRACE=1: print where each counted call came from
 
-void* counted(std::size_t n, std::size_t align = 0) noexcept {
-  if (g_counting.load(std::memory_order_relaxed)) {
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-    if (g_backtraces) {
-      g_counting = false;  // backtrace() may allocate the first time
-      void* frames[32];
-      const int depth = backtrace(frames, 32);
-      std::fprintf(stderr, "operator new(%zu) in the step loop:\n", n);
-      backtrace_symbols_fd(frames, depth, 2);
-      g_counting = true;
-    }
+void count(std::size_t n) noexcept {
+  if (!g_counting.load(std::memory_order_relaxed)) return;
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (g_backtraces) {
+    g_counting = false;  // backtrace() may allocate the first time
+    void* frames[32];
+    const int depth = backtrace(frames, 32);
+    std::fprintf(stderr, "allocation of %zu bytes in the step loop:\n", n);
+    backtrace_symbols_fd(frames, depth, 2);
+    g_counting = true;
   }
+}
+
+void* aligned(std::size_t n, std::size_t align) noexcept {
   if (n == 0) n = 1;
   if (align <= alignof(std::max_align_t)) return std::malloc(n);
   return std::aligned_alloc(align, (n + align - 1) / align * align);
 }
-void* counted_or_throw(std::size_t n, std::size_t align = 0) {
-  if (void* p = counted(n, align)) return p;
+void* aligned_or_throw(std::size_t n, std::size_t align = 0) {
+  if (void* p = aligned(n, align)) return p;
   throw std::bad_alloc();
 }
 }  // namespace
 
-void* operator new(std::size_t n) { return counted_or_throw(n); }
-void* operator new[](std::size_t n) { return counted_or_throw(n); }
-void* operator new(std::size_t n, std::align_val_t a) { return counted_or_throw(n, static_cast<std::size_t>(a)); }
-void* operator new[](std::size_t n, std::align_val_t a) { return counted_or_throw(n, static_cast<std::size_t>(a)); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return counted(n); }
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return counted(n); }
+extern "C" {
+void* malloc(std::size_t n) {
+  count(n);
+  return __libc_malloc(n);
+}
+void* calloc(std::size_t k, std::size_t n) {
+  count(k * n);
+  return __libc_calloc(k, n);
+}
+void* realloc(void* p, std::size_t n) {
+  count(n);
+  return __libc_realloc(p, n);
+}
+void* aligned_alloc(std::size_t align, std::size_t n) {
+  count(n);
+  return __libc_memalign(align, n);
+}
+void* memalign(std::size_t align, std::size_t n) {
+  count(n);
+  return __libc_memalign(align, n);
+}
+int posix_memalign(void** out, std::size_t align, std::size_t n) {
+  count(n);
+  void* p = __libc_memalign(align, n);
+  if (!p) return ENOMEM;
+  *out = p;
+  return 0;
+}
+void free(void* p) { __libc_free(p); }
+}
+
+void* operator new(std::size_t n) { return aligned_or_throw(n); }
+void* operator new[](std::size_t n) { return aligned_or_throw(n); }
+void* operator new(std::size_t n, std::align_val_t a) { return aligned_or_throw(n, static_cast<std::size_t>(a)); }
+void* operator new[](std::size_t n, std::align_val_t a) { return aligned_or_throw(n, static_cast<std::size_t>(a)); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return aligned(n, 0); }
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return aligned(n, 0); }
 void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
-  return counted(n, static_cast<std::size_t>(a));
+  return aligned(n, static_cast<std::size_t>(a));
 }
 void* operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
-  return counted(n, static_cast<std::size_t>(a));
+  return aligned(n, static_cast<std::size_t>(a));
 }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
@@ -123,6 +171,19 @@ TEST(AllocationCounter, counts_operator_new) {
   EXPECT_EQ(n, 3);
 }
 
+// Eigen's dynamic-size storage calls malloc itself, not operator new: counted all the same.
+Eigen::VectorXd* volatile g_eigen_sink;
+TEST(AllocationCounter, counts_eigen_temporaries_and_malloc) {
+  Eigen::VectorXd a = Eigen::VectorXd::Ones(8), b = Eigen::VectorXd::Ones(8);
+  const long long n = allocations_in([&] {
+    g_eigen_sink = new Eigen::VectorXd(a + b);  // the object (operator new) and its storage (malloc)
+    void* p = std::malloc(16);
+    std::free(p);
+  });
+  delete g_eigen_sink;
+  EXPECT_EQ(n, 3);
+}
+
 TEST(StepLoop, allocates_nothing_after_the_first_step_in_any_diagram) {
   g_backtraces = std::getenv("BLOCKFLOW_ALLOC_BACKTRACE") != nullptr;
   const std::vector<fs::path> files = diagram_files();
@@ -154,7 +215,7 @@ TEST(StepLoop, allocates_nothing_after_the_first_step_in_any_diagram) {
     sim.advance_to(1e-6 * t_end);  // the first step: buffers reach their size
     const long long first = sim.major_steps();
     const long long n = allocations_in([&] { sim.advance_to(t_end); });
-    EXPECT_EQ(n, 0) << n << " operator new calls in " << sim.major_steps() - first
+    EXPECT_EQ(n, 0) << n << " allocations in " << sim.major_steps() - first
                     << " major steps after the first (BLOCKFLOW_ALLOC_BACKTRACE=1 prints where)";
     EXPECT_EQ(sim.context().t, t_end);
     csv.commit();

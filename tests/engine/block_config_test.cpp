@@ -58,9 +58,19 @@ TEST(BlockConfig, SaysWhichOutputsTheDiagramConnects) {
 // A connection that names only the block means its only output: every port counts as read.
 TEST(BlockConfig, AConnectionWithoutAPortCountsForEveryOutput) {
   BlockConfig c;
+  c.outputs_known = true;
   c.connected_outputs = {""};
   EXPECT_TRUE(c.output_connected("a"));
   EXPECT_TRUE(c.output_connected("anything"));
+}
+
+// A config made by hand (not by build_diagram) says nothing about the connections: a block must
+// then compute every output.
+TEST(BlockConfig, UnknownConnectionsCountAsConnected) {
+  BlockConfig c;
+  EXPECT_TRUE(c.output_connected("g"));
+  c.outputs_known = true;
+  EXPECT_FALSE(c.output_connected("g"));
 }
 
 }  // namespace

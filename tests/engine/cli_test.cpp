@@ -152,7 +152,7 @@ TEST_F(Cli, BlocksListShowsWholeFirstSentences) {
   const auto at = ("\n" + out).find("\nindirect_control ");
   ASSERT_NE(at, std::string::npos) << out;
   const std::string line = out.substr(at, out.find('\n', at) - at);
-  EXPECT_EQ(line.find("eq\n"), std::string::npos);
+  EXPECT_NE(line.find("eq. 14 (SPEC S10)"), std::string::npos) << line;
   EXPECT_GT(line.size(), std::string("indirect_control   neural      Indirect adaptive law, eq").size()) << line;
 }
 

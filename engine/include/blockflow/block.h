@@ -67,6 +67,8 @@ struct BlockLayout {
 // A block's view of the Context during one call. Cheap to make; never stored.
 class BlockContext {
  public:
+  // `layout` must be one a Diagram holds (Diagram::layout): the builder fills its packed form,
+  // which this reads; a BlockLayout made by hand has none.
   BlockContext(double t, double* signals, const BlockLayout& layout, const double* x, const double* xd,
                double* work = nullptr)
       : BlockContext(t, signals, layout.packed, x, xd, work) {}

@@ -32,9 +32,11 @@ struct BlockConfig {
   // The output port names that the diagram connects (each once, in order of first appearance;
   // "" when a connection names the block without a port, which means its only output). A block
   // may skip computing an output that nothing reads: no block, scope or observer can see the
-  // values of an unconnected output. output_connected(port) is true for a connected port, and
-  // for every port when a connection names none.
+  // values of an unconnected output. output_connected(port) is true for a connected port, for
+  // every port when a connection names none, and for every port of a config that did not come
+  // from build_diagram (outputs_known false: a caller of Registry::create that says nothing).
   std::vector<std::string> connected_outputs;
+  bool outputs_known = false;  // set by build_diagram; false: every output counts as connected
   bool output_connected(std::string_view port) const;
   // The highest N among connected inputs named u1, u2, ... (0 when none).
   int highest_numbered_input() const;
