@@ -30,6 +30,20 @@
 // Counting happens at the bottom, in malloc and its relatives, replaced here (glibc's own
 // implementations stay reachable as __libc_malloc and friends): so an allocation is seen whether
 // it comes through operator new or straight from malloc, as Eigen's dynamic-size temporaries do.
+// Under AddressSanitizer (tools/test --sanitize) malloc belongs to the sanitizer: only operator
+// new is counted there, and the malloc self-test is skipped.
+#if defined(__SANITIZE_ADDRESS__)
+#define BLOCKFLOW_COUNT_MALLOC 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define BLOCKFLOW_COUNT_MALLOC 0
+#endif
+#endif
+#ifndef BLOCKFLOW_COUNT_MALLOC
+#define BLOCKFLOW_COUNT_MALLOC 1
+#endif
+
+#if BLOCKFLOW_COUNT_MALLOC
 extern "C" {
 void* __libc_malloc(std::size_t);
 void* __libc_calloc(std::size_t, std::size_t);
@@ -37,6 +51,7 @@ void* __libc_realloc(void*, std::size_t);
 void* __libc_memalign(std::size_t, std::size_t);
 void __libc_free(void*);
 }
+#endif
 
 namespace {
 std::atomic<bool> g_counting{false};
@@ -56,7 +71,9 @@ void count(std::size_t n) noexcept {
   }
 }
 
+// operator new's storage: counted by malloc, or here when malloc is not ours.
 void* aligned(std::size_t n, std::size_t align) noexcept {
+  if (!BLOCKFLOW_COUNT_MALLOC) count(n);
   if (n == 0) n = 1;
   if (align <= alignof(std::max_align_t)) return std::malloc(n);
   return std::aligned_alloc(align, (n + align - 1) / align * align);
@@ -67,6 +84,7 @@ void* aligned_or_throw(std::size_t n, std::size_t align = 0) {
 }
 }  // namespace
 
+#if BLOCKFLOW_COUNT_MALLOC
 extern "C" {
 void* malloc(std::size_t n) {
   count(n);
@@ -97,6 +115,7 @@ int posix_memalign(void** out, std::size_t align, std::size_t n) {
 }
 void free(void* p) { __libc_free(p); }
 }
+#endif
 
 void* operator new(std::size_t n) { return aligned_or_throw(n); }
 void* operator new[](std::size_t n) { return aligned_or_throw(n); }
@@ -174,6 +193,7 @@ TEST(AllocationCounter, counts_operator_new) {
 // Eigen's dynamic-size storage calls malloc itself, not operator new: counted all the same.
 Eigen::VectorXd* volatile g_eigen_sink;
 TEST(AllocationCounter, counts_eigen_temporaries_and_malloc) {
+  if (!BLOCKFLOW_COUNT_MALLOC) GTEST_SKIP() << "malloc is the sanitizer's in this build";
   Eigen::VectorXd a = Eigen::VectorXd::Ones(8), b = Eigen::VectorXd::Ones(8);
   const long long n = allocations_in([&] {
     g_eigen_sink = new Eigen::VectorXd(a + b);  // the object (operator new) and its storage (malloc)
