@@ -36,8 +36,7 @@ RtnnController::RtnnController(const BlockConfig& config, double error_sign)
     : np_(rtnn::read_network_params(config)),
       sign_(error_sign * config.params.number("plant_sign")),
       has_learn_(std::find(config.connected_inputs.begin(), config.connected_inputs.end(), "learn") !=
-                 config.connected_inputs.end()),
-      state_size_(State::size(np_.shape)) {
+                 config.connected_inputs.end()) {
   const double ps = config.params.number("plant_sign");
   if (ps != 1.0 && ps != -1.0) throw ParamError("plant_sign", "expected +1 or -1, got " + std::to_string(ps));
   const rtnn::Shape& s = np_.shape;
@@ -47,7 +46,7 @@ RtnnController::RtnnController(const BlockConfig& config, double error_sign)
   add_output("y", s.L);
   set_direct_feedthrough(0, 0, false);                 // strictly proper in u
   if (has_learn_) set_direct_feedthrough(2, 0, false);  // w(k) gates the learning at k+1
-  set_discrete_state_size(state_size_);
+  set_discrete_state_size(State::size(s));
   set_work_size(rtnn::Net::size(s) + 1 + rtnn::Scratch::size(s));
   set_sample_time(SampleTime::discrete(np_.period, np_.offset));
 }

@@ -33,7 +33,6 @@ class RtnnController final : public Block {
   rtnn::NetworkParams np_;
   double sign_;
   bool has_learn_;
-  int state_size_;
 };
 
 }  // namespace blockflow::blocks

@@ -31,8 +31,7 @@ RtnnIdentifier::RtnnIdentifier(const BlockConfig& config)
       linear_prediction_(config.params.string("prediction") == "linear"),
       has_learn_(std::find(config.connected_inputs.begin(), config.connected_inputs.end(), "learn") !=
                  config.connected_inputs.end()),
-      predicts_(config.output_connected("g") || config.output_connected("vf")),
-      state_size_(State::size(np_.shape)) {
+      predicts_(config.output_connected("g") || config.output_connected("vf")) {
   const rtnn::Shape& s = np_.shape;
   add_input("u", s.M);
   add_input("target", s.L);
@@ -43,7 +42,7 @@ RtnnIdentifier::RtnnIdentifier(const BlockConfig& config)
   add_output("vf", s.L);
   add_output("prediction", s.L);
   for (int o = 0; o < num_outputs(); ++o) set_direct_feedthrough(0, o, false);  // strictly proper in u
-  set_discrete_state_size(state_size_);
+  set_discrete_state_size(State::size(s));
   set_work_size(rtnn::Net::size(s) + s.N + 1 + rtnn::Scratch::size(s) + s.N);
   set_sample_time(SampleTime::discrete(np_.period, np_.offset));
 }

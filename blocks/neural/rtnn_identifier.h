@@ -38,7 +38,6 @@ class RtnnIdentifier final : public Block {
   bool linear_prediction_;
   bool has_learn_;
   bool predicts_;  // g or vf connected: the prediction's terms are computed only then
-  int state_size_;
 };
 
 }  // namespace blockflow::blocks
