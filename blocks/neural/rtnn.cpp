@@ -8,98 +8,41 @@
 #include <nlohmann/json.hpp>
 
 #include "blockflow/errors.h"
+#include "neural/rtnn_kernels.h"
 
 namespace blockflow::blocks::rtnn {
 
-// The loops below are written out by hand over the flat arrays: the networks are a handful of
-// numbers (N = 5 in the paper), where an Eigen dynamic-size expression costs more in set-up
-// than in arithmetic (bench/: the direct scheme's networks took about 40 % fewer instructions
-// written this way). Matrices are column-major: C(l, n) = C[l + L n],
-// B(n, m) = B[n + N m].
+// The arithmetic is in rtnn_kernels.h, as templates over the sizes; these entry points run its
+// generic copy (sizes read from the maps), which is what the blocks run for a shape they carry
+// no specialised copy of, and what tests/unit/rtnn_test.cpp checks against finite differences.
+
+namespace {
+GenericDims dims_of(const Net& net) {
+  return GenericDims(Shape{static_cast<int>(net.B.cols()), static_cast<int>(net.J.size()), static_cast<int>(net.C.rows())});
+}
+}  // namespace
 
 void forward(const Net& net, const Eigen::Ref<const Eigen::VectorXd>& X, Scratch& s) {
-  const Eigen::Index N = net.J.size(), L = net.C.rows();
-  const double* x = X.data();
-  const double* C = net.C.data();
-  double* Z = s.Z.data();
-  double* Y = s.Y.data();
-  for (Eigen::Index n = 0; n < N; ++n) Z[n] = std::tanh(x[n]);
-  for (Eigen::Index l = 0; l < L; ++l) {
-    double acc = 0.0;
-    for (Eigen::Index n = 0; n < N; ++n) acc += C[l + L * n] * Z[n];
-    Y[l] = std::tanh(acc);
-  }
+  forward_k(dims_of(net), net.J.data(), X.data(), s.Z.data(), s.Y.data());
 }
 
 void backprop_state(const Net& net, Scratch& s) {
-  const Eigen::Index N = net.J.size(), L = net.C.rows();
-  const double* C = net.C.data();
-  const double* Z = s.Z.data();
-  const double* Y = s.Y.data();
-  const double* E = s.E.data();
-  double* delta = s.delta.data();
-  double* R = s.R.data();
-  for (Eigen::Index l = 0; l < L; ++l) delta[l] = (1.0 - Y[l] * Y[l]) * E[l];
-  for (Eigen::Index n = 0; n < N; ++n) {
-    double acc = 0.0;
-    for (Eigen::Index l = 0; l < L; ++l) acc += C[l + L * n] * delta[l];
-    R[n] = acc * (1.0 - Z[n] * Z[n]);
-  }
+  backprop_state_k(dims_of(net), net.J.data(), s.Z.data(), s.Y.data(), s.E.data(), s.delta.data(), s.R.data());
 }
 
 void backprop(const Net& net, const Eigen::Ref<const Eigen::VectorXd>& X_prev,
               const Eigen::Ref<const Eigen::VectorXd>& U_prev, Scratch& s, double scale) {
   backprop_state(net, s);
-  const Eigen::Index N = net.J.size(), M = net.B.cols(), L = net.C.rows();
-  const double* Xp = X_prev.data();
-  const double* Up = U_prev.data();
-  const double* Z = s.Z.data();
-  const double* delta = s.delta.data();
-  const double* R = s.R.data();
-  double* nJ = s.nJ.data();
-  double* nB = s.nB.data();
-  double* nC = s.nC.data();
-  for (Eigen::Index n = 0; n < N; ++n)
-    for (Eigen::Index l = 0; l < L; ++l) nC[l + L * n] = delta[l] * Z[n];
-  for (Eigen::Index n = 0; n < N; ++n) nJ[n] = R[n] * Xp[n];
-  for (Eigen::Index m = 0; m < M; ++m)
-    for (Eigen::Index n = 0; n < N; ++n) nB[n + N * m] = R[n] * Up[m];
-  if (scale != 1.0) {
-    for (Eigen::Index i = 0; i < L * N; ++i) nC[i] *= scale;
-    for (Eigen::Index i = 0; i < N; ++i) nJ[i] *= scale;
-    for (Eigen::Index i = 0; i < N * M; ++i) nB[i] *= scale;
-  }
+  // nJ, nB, nC lie one after the other in the scratch, as the weights do in a net.
+  corrections_k(dims_of(net), s.Z.data(), s.delta.data(), s.R.data(), X_prev.data(), U_prev.data(), scale, s.nJ.data());
 }
 
 void apply(Net& net, const Scratch& s, double eta, double alpha, double J_max) {
-  // J, B, C lie one after the other in the net and in the scratch's correction (nJ, nB, nC),
-  // and so do their momentum memories dJ, dB, dC: one loop over all the weights.
-  const Eigen::Index N = net.J.size(), count = N + net.B.size() + net.C.size();
-  double* W = net.J.data();
-  double* dW = net.dJ.data();
-  const double* nW = s.nJ.data();
-  for (Eigen::Index i = 0; i < count; ++i) {
-    W[i] += eta * nW[i] + alpha * dW[i];
-    dW[i] = nW[i];
-  }
-  for (Eigen::Index n = 0; n < N; ++n) W[n] = std::min(std::max(W[n], -J_max), J_max);
+  apply_k(dims_of(net), net.J.data(), net.J.data(), s.nJ.data(), eta, alpha, J_max);
 }
 
 void advance(const Net& net, Vec& X, Vec& X_prev, const Eigen::Ref<const Eigen::VectorXd>& U, Vec& U_prev) {
-  const Eigen::Index N = net.J.size(), M = net.B.cols();
-  const double* J = net.J.data();
-  const double* B = net.B.data();
-  const double* u = U.data();
-  double* x = X.data();
-  double* xp = X_prev.data();
-  double* up = U_prev.data();
-  for (Eigen::Index m = 0; m < M; ++m) up[m] = u[m];
-  for (Eigen::Index n = 0; n < N; ++n) {
-    xp[n] = x[n];
-    double acc = 0.0;
-    for (Eigen::Index m = 0; m < M; ++m) acc += B[n + N * m] * up[m];
-    x[n] = J[n] * xp[n] + acc;
-  }
+  advance_k(dims_of(net), net.J.data(), X.data(), X_prev.data(), U.data(), U_prev.data());
 }
 
 namespace {

@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "builtin_blocks.h"
+#include "neural/rtnn_kernels.h"
 
 namespace blockflow::blocks {
 
@@ -11,43 +12,93 @@ namespace blockflow::blocks {
 // Z(k−1) (N) | Y(k−1) (L), as it stands at the start of hit k: Z(k−1), Y(k−1) are the forward
 // values of hit k−1 (its snapshot, SPEC §S9.3), kept so that learning at hit k need not compute
 // them again. Work, what output() leaves for update(): the net as learnt at this hit (when it
-// learnt) | 1 if it learnt, else 0 | Scratch. output() reads the state and never writes it.
+// learnt) | 1 if it learnt, else 0 | Z (N) | Y (L) | E (L) | δ (L) | R (N) | the corrections
+// (weights()). output() reads the state and never writes it.
 namespace {
-struct State {
-  State(double* p, const rtnn::Shape& s)
-      : net(p, s),
-        X(p + rtnn::Net::size(s), s.N),
-        X1(p + rtnn::Net::size(s) + s.N, s.N),
-        X2(p + rtnn::Net::size(s) + 2 * s.N, s.N),
-        U1(p + rtnn::Net::size(s) + 3 * s.N, s.M),
-        U2(p + rtnn::Net::size(s) + 3 * s.N + s.M, s.M),
-        w1(p[rtnn::Net::size(s) + 3 * s.N + 2 * s.M]),
-        Z1(p + rtnn::Net::size(s) + 3 * s.N + 2 * s.M + 1, s.N),
-        Y1(p + rtnn::Net::size(s) + 4 * s.N + 2 * s.M + 1, s.L) {}
-  static int size(const rtnn::Shape& s) { return rtnn::Net::size(s) + 4 * s.N + 2 * s.M + 1 + s.L; }
-  rtnn::Net net;
-  rtnn::Vec X, X1, X2, U1, U2;
-  double& w1;
-  rtnn::Vec Z1, Y1;
+template <class D>
+struct Layout {
+  explicit Layout(const D& dims) : d(dims) {}
+  D d;
+  // state
+  int X() const { return d.net_size(); }
+  int X1() const { return X() + d.N(); }
+  int X2() const { return X() + 2 * d.N(); }
+  int U1() const { return X() + 3 * d.N(); }
+  int U2() const { return U1() + d.M(); }
+  int w1() const { return U1() + 2 * d.M(); }
+  int Z1() const { return w1() + 1; }
+  int Y1() const { return Z1() + d.N(); }
+  int state_size() const { return Y1() + d.L(); }
+  // work
+  int learnt() const { return d.net_size(); }
+  int Z() const { return learnt() + 1; }
+  int Y() const { return Z() + d.N(); }
+  int E() const { return Y() + d.L(); }
+  int delta() const { return E() + d.L(); }
+  int R() const { return delta() + d.L(); }
+  int nW() const { return R() + d.N(); }
+  int work_size() const { return nW() + d.weights(); }
+};
+
+template <class D>
+struct ControllerKernel {
+  static void output(const RtnnController::Learning& p, const BlockContext& ctx) {
+    const Layout<D> at{D(p.shape)};
+    const D& d = at.d;
+    const double* const xd = ctx.xd().data();
+    double* const wk = ctx.work().data();
+    const double w1 = xd[at.w1()];
+    wk[at.learnt()] = w1 > 0.0 ? 1.0 : 0.0;
+    if (w1 > 0.0) {
+      // The snapshot of hit k−1: forward at X(k−1), with C as it still is.
+      const double* e = ctx.in(1).data();
+      double* E = wk + at.E();
+      for (int l = 0; l < d.L(); ++l) E[l] = (p.sign * w1) * e[l];
+      rtnn::learn_k(d, xd, wk, xd + at.Z1(), xd + at.Y1(), E, xd + at.X2(), xd + at.U2(), 1.0, p.eta, p.alpha,
+                    p.J_max, wk + at.delta(), wk + at.R(), wk + at.nW());
+    }
+    const double* net = w1 > 0.0 ? wk : xd;  // the weights from now on
+    rtnn::forward_k(d, net, xd + at.X(), wk + at.Z(), wk + at.Y());
+    double* y = ctx.out(0).data();
+    for (int l = 0; l < d.L(); ++l) y[l] = wk[at.Y() + l];
+  }
+
+  static void update(const RtnnController::Learning& p, const BlockContext& ctx, Vector state) {
+    const Layout<D> at{D(p.shape)};
+    const D& d = at.d;
+    const double* const wk = ctx.work().data();
+    double* const xd = state.data();
+    if (wk[at.learnt()] != 0.0) std::copy_n(wk, d.net_size(), xd);  // the weights learnt at this hit
+    std::copy_n(xd + at.X1(), d.N(), xd + at.X2());
+    std::copy_n(xd + at.U1(), d.M(), xd + at.U2());
+    rtnn::advance_k(d, xd, xd + at.X(), xd + at.X1(), ctx.in(0).data(), xd + at.U1());
+    xd[at.w1()] = p.has_learn ? ctx.in_scalar(2) : 1.0;
+    std::copy_n(wk + at.Z(), d.N(), xd + at.Z1());  // output()'s forward at X(k)
+    std::copy_n(wk + at.Y(), d.L(), xd + at.Y1());
+  }
+
+  static constexpr RtnnController::Kernels value{&output, &update};
 };
 }  // namespace
 
-RtnnController::RtnnController(const BlockConfig& config, double error_sign)
+RtnnController::RtnnController(const BlockConfig& config, double error_sign, bool specialised_kernels)
     : np_(rtnn::read_network_params(config)),
-      sign_(error_sign * config.params.number("plant_sign")),
-      has_learn_(std::find(config.connected_inputs.begin(), config.connected_inputs.end(), "learn") !=
-                 config.connected_inputs.end()) {
+      learning_{np_.shape, np_.eta, np_.alpha, np_.J_max, error_sign * config.params.number("plant_sign"),
+                std::find(config.connected_inputs.begin(), config.connected_inputs.end(), "learn") !=
+                    config.connected_inputs.end()},
+      kernels_(rtnn::pick_kernel<ControllerKernel>(np_.shape, specialised_kernels)) {
   const double ps = config.params.number("plant_sign");
   if (ps != 1.0 && ps != -1.0) throw ParamError("plant_sign", "expected +1 or -1, got " + std::to_string(ps));
   const rtnn::Shape& s = np_.shape;
+  const Layout<rtnn::GenericDims> at{rtnn::GenericDims(s)};
   add_input("u", s.M);
   add_input("error", s.L);
-  if (has_learn_) add_input("learn", 1);
+  if (learning_.has_learn) add_input("learn", 1);
   add_output("y", s.L);
-  set_direct_feedthrough(0, 0, false);                 // strictly proper in u
-  if (has_learn_) set_direct_feedthrough(2, 0, false);  // w(k) gates the learning at k+1
-  set_discrete_state_size(State::size(s));
-  set_work_size(rtnn::Net::size(s) + 1 + rtnn::Scratch::size(s));
+  set_direct_feedthrough(0, 0, false);                          // strictly proper in u
+  if (learning_.has_learn) set_direct_feedthrough(2, 0, false);  // w(k) gates the learning at k+1
+  set_discrete_state_size(at.state_size());
+  set_work_size(at.work_size());
   set_sample_time(SampleTime::discrete(np_.period, np_.offset));
 }
 
@@ -56,44 +107,11 @@ void RtnnController::initialize(Vector, Vector xd0) const {
   xd0.head(np_.initial.size()) = np_.initial;
 }
 
-void RtnnController::output(const BlockContext& ctx) const {
-  const rtnn::Shape& sh = np_.shape;
-  const int net_size = rtnn::Net::size(sh);
-  double* const xd = const_cast<double*>(ctx.xd().data());  // read only
-  const State st(xd, sh);
-  double* const wk = ctx.work().data();
-  double& learnt = wk[net_size];
-  rtnn::Scratch sc(wk + net_size + 1, sh);
-  learnt = st.w1 > 0.0 ? 1.0 : 0.0;
-  if (st.w1 > 0.0) {
-    std::copy_n(xd, net_size, wk);
-    rtnn::Net next(wk, sh);
-    sc.Z = st.Z1;  // the snapshot of hit k−1: forward at X(k−1), with C as it still is
-    sc.Y = st.Y1;
-    const ConstVector e = ctx.in(1);
-    for (int l = 0; l < sh.L; ++l) sc.E[l] = (sign_ * st.w1) * e[l];
-    rtnn::backprop(st.net, st.X2, st.U2, sc);
-    rtnn::apply(next, sc, np_.eta, np_.alpha, np_.J_max);
-  }
-  const rtnn::Net net(st.w1 > 0.0 ? wk : xd, sh);  // the weights from now on
-  rtnn::forward(net, st.X, sc);
-  ctx.out(0) = sc.Y;
-}
+void RtnnController::output(const BlockContext& ctx) const { kernels_.output(learning_, ctx); }
 
-void RtnnController::update(const BlockContext& ctx, Vector xd) const {
-  const rtnn::Shape& sh = np_.shape;
-  const int net_size = rtnn::Net::size(sh);
-  const double* const wk = ctx.work().data();
-  if (wk[net_size] != 0.0) std::copy_n(wk, net_size, xd.data());  // the weights learnt at this hit
-  State st(xd.data(), sh);
-  st.X2 = st.X1;
-  st.U2 = st.U1;
-  rtnn::advance(st.net, st.X, st.X1, ctx.in(0), st.U1);
-  st.w1 = has_learn_ ? ctx.in_scalar(2) : 1.0;
-  const rtnn::Scratch sc(const_cast<double*>(wk) + net_size + 1, sh);  // output()'s forward at X(k)
-  st.Z1 = sc.Z;
-  st.Y1 = sc.Y;
-}
+void RtnnController::update(const BlockContext& ctx, Vector xd) const { kernels_.update(learning_, ctx, xd); }
+
+bool RtnnController::specialised() const { return kernels_.output != Kernels(ControllerKernel<rtnn::GenericDims>::value).output; }
 
 namespace {
 void register_controller(Registry& registry, const std::string& type, double error_sign, const std::string& role) {

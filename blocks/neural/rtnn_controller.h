@@ -24,15 +24,30 @@ namespace blockflow::blocks {
 
 class RtnnController final : public Block {
  public:
-  RtnnController(const BlockConfig& config, double error_sign);
+  // `specialised_kernels`: run a copy of the arithmetic compiled for the network's size when
+  // there is one (rtnn_kernels.h); false forces the generic copy (the tests compare the two).
+  RtnnController(const BlockConfig& config, double error_sign, bool specialised_kernels = true);
   void initialize(Vector x0, Vector xd0) const override;
   void output(const BlockContext& ctx) const override;
   void update(const BlockContext& ctx, Vector xd) const override;
+  bool specialised() const;  // runs a size-specialised copy
+
+  // What the arithmetic reads, and the copy of it this block runs.
+  struct Learning {
+    rtnn::Shape shape;
+    double eta, alpha, J_max;
+    double sign;  // of the error in E: ±plant_sign
+    bool has_learn;
+  };
+  struct Kernels {
+    void (*output)(const Learning&, const BlockContext&);
+    void (*update)(const Learning&, const BlockContext&, Vector);
+  };
 
  private:
   rtnn::NetworkParams np_;
-  double sign_;
-  bool has_learn_;
+  Learning learning_;
+  Kernels kernels_;
 };
 
 }  // namespace blockflow::blocks

@@ -5,45 +5,136 @@
 #include <utility>
 
 #include "builtin_blocks.h"
+#include "neural/rtnn_kernels.h"
 
 namespace blockflow::blocks {
 
 // Discrete state: Net | X (N) | X_prev (N) | U_prev (M).
 // Work, what output() leaves for update(): the net as learnt at this hit (when it learnt) | X̂ (N)
-// | 1 if it learnt, else 0 | Scratch | X_f (N). output() reads the state and never writes it;
-// update() copies the learnt net back only when there is one.
+// | 1 if it learnt, else 0 | Z (N) | Y (L) | E (L) | δ (L) | R (N) | the corrections (weights())
+// | X_f (N). output() reads the state and never writes it; update() copies the learnt net back
+// only when there is one.
 namespace {
-struct State {
-  State(double* p, const rtnn::Shape& s)
-      : net(p, s),
-        X(p + rtnn::Net::size(s), s.N),
-        X_prev(p + rtnn::Net::size(s) + s.N, s.N),
-        U_prev(p + rtnn::Net::size(s) + 2 * s.N, s.M) {}
-  static int size(const rtnn::Shape& s) { return rtnn::Net::size(s) + 2 * s.N + s.M; }
-  rtnn::Net net;
-  rtnn::Vec X, X_prev, U_prev;
+template <class D>
+struct Layout {
+  explicit Layout(const D& dims) : d(dims) {}
+  D d;
+  // state
+  int X() const { return d.net_size(); }
+  int X_prev() const { return X() + d.N(); }
+  int U_prev() const { return X() + 2 * d.N(); }
+  int state_size() const { return U_prev() + d.M(); }
+  // work
+  int X_hat() const { return d.net_size(); }
+  int learnt() const { return X_hat() + d.N(); }
+  int Z() const { return learnt() + 1; }
+  int Y() const { return Z() + d.N(); }
+  int E() const { return Y() + d.L(); }
+  int delta() const { return E() + d.L(); }
+  int R() const { return delta() + d.L(); }
+  int nW() const { return R() + d.N(); }
+  int Xf() const { return nW() + d.weights(); }
+  int work_size() const { return Xf() + d.N(); }
+};
+
+template <class D>
+struct IdentifierKernel {
+  static void output(const RtnnIdentifier::Learning& p, const BlockContext& ctx) {
+    const Layout<D> at{D(p.shape)};
+    const D& d = at.d;
+    const int N = d.N(), M = d.M(), L = d.L();
+    const double* const xd = ctx.xd().data();
+    double* const wk = ctx.work().data();
+    double* const X_hat = wk + at.X_hat();
+    double* const Z = wk + at.Z();
+    double* const Y = wk + at.Y();
+    double* const E = wk + at.E();
+    double* const R = wk + at.R();
+
+    const double* T = ctx.in(1).data();
+    const double w = p.has_learn ? ctx.in_scalar(2) : 1.0;
+    rtnn::forward_k(d, xd, xd + at.X(), Z, Y);
+    double* const prediction = ctx.out(4).data();
+    for (int l = 0; l < L; ++l) prediction[l] = Y[l];  // ŷ(k|k−1), before this hit's correction
+    for (int l = 0; l < L; ++l) E[l] = T[l] - Y[l];
+    wk[at.learnt()] = w > 0.0 ? 1.0 : 0.0;
+    if (w > 0.0)  // R (for the correction) unweighted, the corrections times w
+      rtnn::learn_k(d, xd, wk, Z, Y, E, xd + at.X_prev(), xd + at.U_prev(), w, p.eta, p.alpha, p.J_max,
+                    wk + at.delta(), R, wk + at.nW());
+    else
+      rtnn::backprop_state_k(d, xd, Z, Y, E, wk + at.delta(), R);
+    const double* const net = w > 0.0 ? wk : xd;  // the weights from now on
+    const double* const X = xd + at.X();
+    for (int n = 0; n < N; ++n) X_hat[n] = X[n] + p.eta_x * R[n];  // X̂(k)
+    rtnn::forward_k(d, net, X_hat, Z, Y);
+    double* const y = ctx.out(0).data();
+    for (int l = 0; l < L; ++l) y[l] = Y[l];
+    double* const x = ctx.out(1).data();
+    for (int n = 0; n < N; ++n) x[n] = X_hat[n];
+    if (!p.predicts) return;  // nothing reads g or vf (the direct scheme): N tanh fewer per hit
+    double* const g = ctx.out(2).data();
+    double* const vf = ctx.out(3).data();
+    // Xf = J ⊙ X̂; vf = C f(Xf); g = C diag(f'(Xf)) B, f = tanh (tangent) or the identity (linear).
+    const double* const J = net;
+    const double* const B = net + d.B();
+    const double* const C = net + d.C();
+    double* const Xf = wk + at.Xf();
+    for (int n = 0; n < N; ++n) Xf[n] = J[n] * X_hat[n];
+    if (!p.linear_prediction)
+      for (int n = 0; n < N; ++n) Xf[n] = std::tanh(Xf[n]);
+    for (int l = 0; l < L; ++l) {
+      double acc = 0.0;
+      for (int n = 0; n < N; ++n) acc += C[l + L * n] * Xf[n];
+      vf[l] = acc;
+    }
+    for (int n = 0; n < N; ++n) Xf[n] = p.linear_prediction ? 1.0 : 1.0 - Xf[n] * Xf[n];
+    for (int m = 0; m < M; ++m)
+      for (int l = 0; l < L; ++l) {
+        double sum = 0.0;
+        for (int n = 0; n < N; ++n) sum += C[l + L * n] * Xf[n] * B[n + N * m];
+        g[l + L * m] = sum;
+      }
+  }
+
+  static void update(const RtnnIdentifier::Learning& p, const BlockContext& ctx, Vector state) {
+    const Layout<D> at{D(p.shape)};
+    const D& d = at.d;
+    const double* const wk = ctx.work().data();
+    double* const xd = state.data();
+    if (wk[at.learnt()] != 0.0) std::copy_n(wk, d.net_size(), xd);  // the weights learnt at this hit
+    std::copy_n(wk + at.X_hat(), d.N(), xd + at.X());                 // X = X̂(k)
+    rtnn::advance_k(d, xd, xd + at.X(), xd + at.X_prev(), ctx.in(0).data(), xd + at.U_prev());
+  }
+
+  static constexpr RtnnIdentifier::Kernels value{&output, &update};
 };
 }  // namespace
 
-RtnnIdentifier::RtnnIdentifier(const BlockConfig& config)
+RtnnIdentifier::RtnnIdentifier(const BlockConfig& config, bool specialised_kernels)
     : np_(rtnn::read_network_params(config)),
-      eta_x_(config.params.number("eta_x")),
-      linear_prediction_(config.params.string("prediction") == "linear"),
-      has_learn_(std::find(config.connected_inputs.begin(), config.connected_inputs.end(), "learn") !=
-                 config.connected_inputs.end()),
-      predicts_(config.output_connected("g") || config.output_connected("vf")) {
+      learning_{np_.shape,
+                np_.eta,
+                np_.alpha,
+                np_.J_max,
+                config.params.number("eta_x"),
+                config.params.string("prediction") == "linear",
+                std::find(config.connected_inputs.begin(), config.connected_inputs.end(), "learn") !=
+                    config.connected_inputs.end(),
+                config.output_connected("g") || config.output_connected("vf")},
+      kernels_(rtnn::pick_kernel<IdentifierKernel>(np_.shape, specialised_kernels)) {
   const rtnn::Shape& s = np_.shape;
+  const Layout<rtnn::GenericDims> at{rtnn::GenericDims(s)};
   add_input("u", s.M);
   add_input("target", s.L);
-  if (has_learn_) add_input("learn", 1);
+  if (learning_.has_learn) add_input("learn", 1);
   add_output("y", s.L);
   add_output("x", s.N);
   add_output("g", s.L * s.M);
   add_output("vf", s.L);
   add_output("prediction", s.L);
   for (int o = 0; o < num_outputs(); ++o) set_direct_feedthrough(0, o, false);  // strictly proper in u
-  set_discrete_state_size(State::size(s));
-  set_work_size(rtnn::Net::size(s) + s.N + 1 + rtnn::Scratch::size(s) + s.N);
+  set_discrete_state_size(at.state_size());
+  set_work_size(at.work_size());
   set_sample_time(SampleTime::discrete(np_.period, np_.offset));
 }
 
@@ -52,66 +143,11 @@ void RtnnIdentifier::initialize(Vector, Vector xd0) const {
   xd0.head(np_.initial.size()) = np_.initial;
 }
 
-void RtnnIdentifier::output(const BlockContext& ctx) const {
-  const rtnn::Shape& sh = np_.shape;
-  const int net_size = rtnn::Net::size(sh);
-  const State st(const_cast<double*>(ctx.xd().data()), sh);  // read only
-  double* const wk = ctx.work().data();
-  rtnn::Vec X_hat(wk + net_size, sh.N);
-  double& learnt = wk[net_size + sh.N];
-  rtnn::Scratch sc(wk + net_size + sh.N + 1, sh);
-  rtnn::Vec Xf(wk + net_size + sh.N + 1 + rtnn::Scratch::size(sh), sh.N);
+void RtnnIdentifier::output(const BlockContext& ctx) const { kernels_.output(learning_, ctx); }
 
-  const ConstVector T = ctx.in(1);
-  const double w = has_learn_ ? ctx.in_scalar(2) : 1.0;
-  rtnn::forward(st.net, st.X, sc);
-  ctx.out(4) = sc.Y;  // ŷ(k|k−1), before this hit's correction
-  for (int l = 0; l < sh.L; ++l) sc.E[l] = T[l] - sc.Y[l];
-  learnt = w > 0.0 ? 1.0 : 0.0;
-  if (w > 0.0) {
-    std::copy_n(st.net.J.data(), net_size, wk);
-    rtnn::Net next(wk, sh);
-    rtnn::backprop(st.net, st.X_prev, st.U_prev, sc, w);  // R (for the correction) unweighted
-    rtnn::apply(next, sc, np_.eta, np_.alpha, np_.J_max);
-  } else {
-    rtnn::backprop_state(st.net, sc);
-  }
-  const rtnn::Net net(w > 0.0 ? wk : const_cast<double*>(ctx.xd().data()), sh);  // the weights from now on
-  for (int n = 0; n < sh.N; ++n) X_hat[n] = st.X[n] + eta_x_ * sc.R[n];  // X̂(k)
-  rtnn::forward(net, X_hat, sc);
-  ctx.out(0) = sc.Y;
-  ctx.out(1) = X_hat;
-  if (!predicts_) return;  // nothing reads g or vf (the direct scheme): N tanh fewer per hit
-  Vector g = ctx.out(2);
-  Vector vf = ctx.out(3);
-  // Xf = J ⊙ X̂; vf = C f(Xf); g = C diag(f'(Xf)) B, f = tanh (tangent) or the identity (linear).
-  const double* C = net.C.data();
-  for (int n = 0; n < sh.N; ++n) Xf[n] = net.J[n] * X_hat[n];
-  if (!linear_prediction_)
-    for (int n = 0; n < sh.N; ++n) Xf[n] = std::tanh(Xf[n]);
-  for (int l = 0; l < sh.L; ++l) {
-    double acc = 0.0;
-    for (int n = 0; n < sh.N; ++n) acc += C[l + sh.L * n] * Xf[n];
-    vf[l] = acc;
-  }
-  for (int n = 0; n < sh.N; ++n) Xf[n] = linear_prediction_ ? 1.0 : 1.0 - Xf[n] * Xf[n];
-  for (int m = 0; m < sh.M; ++m)
-    for (int l = 0; l < sh.L; ++l) {
-      double sum = 0.0;
-      for (int n = 0; n < sh.N; ++n) sum += C[l + sh.L * n] * Xf[n] * net.B(n, m);
-      g[l + sh.L * m] = sum;
-    }
-}
+void RtnnIdentifier::update(const BlockContext& ctx, Vector xd) const { kernels_.update(learning_, ctx, xd); }
 
-void RtnnIdentifier::update(const BlockContext& ctx, Vector xd) const {
-  const rtnn::Shape& sh = np_.shape;
-  const int net_size = rtnn::Net::size(sh);
-  const double* const wk = ctx.work().data();
-  State st(xd.data(), sh);
-  if (wk[net_size + sh.N] != 0.0) std::copy_n(wk, net_size, xd.data());  // the weights learnt at this hit
-  std::copy_n(wk + net_size, sh.N, st.X.data());                          // X = X̂(k)
-  rtnn::advance(st.net, st.X, st.X_prev, ctx.in(0), st.U_prev);
-}
+bool RtnnIdentifier::specialised() const { return kernels_.output != Kernels(IdentifierKernel<rtnn::GenericDims>::value).output; }
 
 void register_rtnn_identifier(Registry& registry) {
   BlockTypeInfo info;

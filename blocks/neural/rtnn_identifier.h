@@ -27,17 +27,31 @@ namespace blockflow::blocks {
 
 class RtnnIdentifier final : public Block {
  public:
-  explicit RtnnIdentifier(const BlockConfig& config);
+  // `specialised_kernels`: run a copy of the arithmetic compiled for the network's size when
+  // there is one (rtnn_kernels.h); false forces the generic copy (the tests compare the two).
+  explicit RtnnIdentifier(const BlockConfig& config, bool specialised_kernels = true);
   void initialize(Vector x0, Vector xd0) const override;
   void output(const BlockContext& ctx) const override;
   void update(const BlockContext& ctx, Vector xd) const override;
+  bool specialised() const;  // runs a size-specialised copy
+
+  // What the arithmetic reads, and the copy of it this block runs.
+  struct Learning {
+    rtnn::Shape shape;
+    double eta, alpha, J_max, eta_x;
+    bool linear_prediction;
+    bool has_learn;
+    bool predicts;  // g or vf connected: the prediction's terms are computed only then
+  };
+  struct Kernels {
+    void (*output)(const Learning&, const BlockContext&);
+    void (*update)(const Learning&, const BlockContext&, Vector);
+  };
 
  private:
   rtnn::NetworkParams np_;
-  double eta_x_;
-  bool linear_prediction_;
-  bool has_learn_;
-  bool predicts_;  // g or vf connected: the prediction's terms are computed only then
+  Learning learning_;
+  Kernels kernels_;
 };
 
 }  // namespace blockflow::blocks
