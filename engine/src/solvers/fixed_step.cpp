@@ -29,31 +29,57 @@ void FixedStep::resize(int n) {
   tmp_.setZero(n);
 }
 
-double FixedStep::step(OdeSystem& f, double t, double t_target, Eigen::VectorXd& x) {
-  const long long n = steps_left(t_target - t, inv_max_step_);
-  const double h = (t_target - t) / static_cast<double>(n);
-  // Plain loops rather than Eigen expressions: the state is often a handful of values, where a
-  // dynamic-size expression's set-up costs more than its arithmetic. Same operations, same order.
-  const Eigen::Index size = x.size();
+namespace {
+// One classical Runge-Kutta step, x1 = x0 + h/6 (k1 + 2 k2 + 2 k3 + k4). Plain loops rather than
+// Eigen expressions: the state is often a handful of values, where a dynamic-size expression's
+// set-up costs more than its arithmetic. kSize > 0: the size as a constant (the loops unroll);
+// 0: read at run time. Same operations, same order either way.
+template <int kSize>
+void rk4(OdeSystem& f, double t, double h, Eigen::VectorXd& x, Eigen::VectorXd& k1, Eigen::VectorXd& k2,
+         Eigen::VectorXd& k3, Eigen::VectorXd& k4, Eigen::VectorXd& tmp) {
+  const Eigen::Index size = kSize > 0 ? kSize : x.size();
   double* const xs = x.data();
+  const double half = 0.5 * h, sixth = h / 6.0;
+  f.derivatives(t, x, k1);
+  for (Eigen::Index i = 0; i < size; ++i) tmp[i] = xs[i] + half * k1[i];
+  f.derivatives(t + half, tmp, k2);
+  for (Eigen::Index i = 0; i < size; ++i) tmp[i] = xs[i] + half * k2[i];
+  f.derivatives(t + half, tmp, k3);
+  for (Eigen::Index i = 0; i < size; ++i) tmp[i] = xs[i] + h * k3[i];
+  f.derivatives(t + h, tmp, k4);
+  for (Eigen::Index i = 0; i < size; ++i) xs[i] += sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+}
+}  // namespace
+
+double FixedStep::step(OdeSystem& f, double t, double t_target, Eigen::VectorXd& x) {
+  // The steps to t_target are planned when it is first aimed at: n equal steps of h. While the
+  // caller keeps aiming at it from where the last step ended, the plan goes on (no new division
+  // and rounding per step); anything else plans afresh.
+  if (!(t_target == plan_target_ && t == plan_next_t_ && plan_left_ > 0)) {
+    plan_left_ = steps_left(t_target - t, inv_max_step_);
+    plan_h_ = (t_target - t) / static_cast<double>(plan_left_);
+    plan_target_ = t_target;
+  }
+  const double h = plan_h_;
+  const Eigen::Index size = x.size();
   if (size > 0) {
     if (method_ == Method::Euler) {
       f.derivatives(t, x, k1_);
+      double* const xs = x.data();
       for (Eigen::Index i = 0; i < size; ++i) xs[i] += h * k1_[i];
     } else {
-      // Classical Runge-Kutta: x1 = x0 + h/6 (k1 + 2 k2 + 2 k3 + k4)
-      const double half = 0.5 * h, sixth = h / 6.0;
-      f.derivatives(t, x, k1_);
-      for (Eigen::Index i = 0; i < size; ++i) tmp_[i] = xs[i] + half * k1_[i];
-      f.derivatives(t + half, tmp_, k2_);
-      for (Eigen::Index i = 0; i < size; ++i) tmp_[i] = xs[i] + half * k2_[i];
-      f.derivatives(t + half, tmp_, k3_);
-      for (Eigen::Index i = 0; i < size; ++i) tmp_[i] = xs[i] + h * k3_[i];
-      f.derivatives(t + h, tmp_, k4_);
-      for (Eigen::Index i = 0; i < size; ++i) xs[i] += sixth * (k1_[i] + 2.0 * k2_[i] + 2.0 * k3_[i] + k4_[i]);
+      switch (size) {
+        case 1: rk4<1>(f, t, h, x, k1_, k2_, k3_, k4_, tmp_); break;
+        case 2: rk4<2>(f, t, h, x, k1_, k2_, k3_, k4_, tmp_); break;
+        case 3: rk4<3>(f, t, h, x, k1_, k2_, k3_, k4_, tmp_); break;
+        case 4: rk4<4>(f, t, h, x, k1_, k2_, k3_, k4_, tmp_); break;
+        default: rk4<0>(f, t, h, x, k1_, k2_, k3_, k4_, tmp_); break;
+      }
     }
   }
-  return n == 1 ? t_target : t + h;
+  --plan_left_;
+  plan_next_t_ = plan_left_ == 0 ? t_target : t + h;
+  return plan_next_t_;
 }
 
 }  // namespace blockflow::solvers
