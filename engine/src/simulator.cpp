@@ -14,7 +14,9 @@ namespace blockflow {
 namespace {
 constexpr std::uint64_t kExponentBits = 0x7ff0000000000000ULL;  // all ones: inf or NaN
 
-// Whether v[begin, end) holds a NaN or an infinity: one pass without branches.
+// Whether v[begin, end) holds a NaN or an infinity: one pass without branches, on the integer
+// units (a floating-point test, v · 0 summed, measured slower: the plant's arithmetic keeps the
+// floating-point units busy, the integer ones idle).
 bool any_nonfinite(const double* v, long long begin, long long end) {
   std::uint64_t bad = 0;
   for (long long i = begin; i < end; ++i) {
@@ -40,14 +42,23 @@ class Simulator::Derivatives final : public OdeSystem {
  public:
   explicit Derivatives(Simulator& s) : s_(s) {}
   void derivatives(double t, const Eigen::VectorXd& x, Eigen::VectorXd& xdot) override {
-    if (!s_.stage_calls_.empty()) s_.compute_outputs(s_.stage_calls_, t, x.data());
-    double* signals = s_.context_.signals.data();
-    const double* xd = s_.context_.xd.data();
-    double* work = s_.context_.work.data();
-    for (const Call& c : s_.stateful_calls_) {
-      const int* x_at = c.packed + BlockLayout::kPackedX;  // offset, size
-      c.block->derivatives(BlockContext(t, signals, c.packed, x.data(), xd, work), Vector(xdot.data() + x_at[0], x_at[1]));
+    Simulator& s = s_;
+    if (!s.stage_calls_.empty()) s.compute_outputs(s.stage_calls_, t, x.data());
+    double* const signals = s.context_.signals.data();
+    const double* const xd = s.context_.xd.data();
+    double* const work = s.context_.work.data();
+    const double* const xs = x.data();
+    double* const xdots = xdot.data();
+    const Call* c = s.stateful_calls_.data();
+    const Call* const end = c + s.stateful_calls_.size();
+    if (end - c == 1) {  // one block with continuous state (a plant): no loop to keep alive
+      c->block->derivatives(BlockContext(t, signals, c->packed, xs, xd, work),
+                            Vector(xdots + c->packed[BlockLayout::kPackedX], c->packed[BlockLayout::kPackedX + 1]));
+      return;
     }
+    for (; c != end; ++c)
+      c->block->derivatives(BlockContext(t, signals, c->packed, xs, xd, work),
+                            Vector(xdots + c->packed[BlockLayout::kPackedX], c->packed[BlockLayout::kPackedX + 1]));
   }
 
  private:
@@ -84,8 +95,16 @@ Simulator::Simulator(const Diagram& diagram, SimulationSettings settings)
   plan_skipped_work();
   rate_hit_.assign(diagram_.rates().size(), 0);
   hits_.assign(diagram_.rates().size(), 0);
+  // Where each recorder's values are, input by input and element by element, in one flat list.
   std::size_t widest = 0;
-  for (const auto& r : diagram_.recorders()) widest = std::max(widest, r.columns.size());
+  record_begin_.push_back(0);
+  for (const auto& r : diagram_.recorders()) {
+    const BlockLayout& L = diagram_.layout(r.block);
+    for (std::size_t p = 0; p < L.input_offset.size(); ++p)
+      for (int e = 0; e < L.input_width[p]; ++e) record_index_.push_back(L.input_offset[p] + e);
+    record_begin_.push_back(static_cast<int>(record_index_.size()));
+    widest = std::max(widest, static_cast<std::size_t>(record_begin_.back() - record_begin_[record_begin_.size() - 2]));
+  }
   row_.resize(widest);
   if (diagram_.base_period() > 0.0) {
     const double ticks = std::ceil(settings_.t_end / diagram_.base_period() - 1e-9);
@@ -198,13 +217,13 @@ void Simulator::report_nonfinite(const Call& c) const {
 }
 
 void Simulator::record(int i) {
-  const BlockLayout& L = diagram_.layout(diagram_.recorders()[i].block);
-  const double* signals = context_.signals.data();
-  std::size_t n = 0;
-  for (std::size_t p = 0; p < L.input_offset.size(); ++p)
-    for (int e = 0; e < L.input_width[p]; ++e) row_[n++] = signals[L.input_offset[p] + e];
-  const std::span<const double> row(row_.data(), n);
-  for (Observer* o : observers_) o->on_record(i, context_.t, row);
+  const double* const signals = context_.signals.data();
+  const int* const index = record_index_.data() + record_begin_[i];
+  const std::size_t n = static_cast<std::size_t>(record_begin_[i + 1] - record_begin_[i]);
+  double* const row = row_.data();
+  for (std::size_t k = 0; k < n; ++k) row[k] = signals[index[k]];
+  const std::span<const double> values(row, n);
+  for (Observer* o : observers_) o->on_record(i, context_.t, values);
 }
 
 long long Simulator::next_event_tick(long long from) const {

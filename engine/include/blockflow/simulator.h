@@ -112,7 +112,9 @@ class Simulator {
   std::vector<char> rate_hit_;          // scratch: per rate, hit at this major step
   bool any_rate_hit_ = false;           // some rate_hit_ is set
   std::vector<long long> hits_;
-  std::vector<double> row_;
+  std::vector<double> row_;             // scratch: one recorder's values
+  std::vector<int> record_index_;       // the signals each recorder records, recorder after recorder
+  std::vector<int> record_begin_;       // recorder i's are record_index_[record_begin_[i], record_begin_[i + 1])
   long long end_tick_ = 0;              // first tick at or after t_end (hits are below it)
   long long next_tick_ = 0, next_tick_from_ = -1;  // next_event_tick(next_tick_from_), cached
   long long steps_ = 0, major_steps_ = 0;
