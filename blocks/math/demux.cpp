@@ -41,6 +41,7 @@ Demux::Demux(const Params& params) {
     n = params.integer("outputs");
   }
   add_input("u");
+  outputs_ = n;
   for (int i = 0; i < n; ++i) {
     add_output("y" + std::to_string(i + 1), widths_.empty() ? kInheritWidth : widths_[i]);
   }
@@ -67,12 +68,12 @@ void Demux::resolve_widths(std::span<const int> input_widths) {
 }
 
 void Demux::output(const BlockContext& ctx) const {
-  const ConstVector u = ctx.in(0);
-  int at = 0;
-  for (int i = 0; i < num_outputs(); ++i) {
+  const double* u = ctx.in(0).data();
+  for (int i = 0; i < outputs_; ++i) {
     const int w = ctx.out_width(i);
-    ctx.out(i) = u.segment(at, w);
-    at += w;
+    double* const y = ctx.out(i).data();
+    for (int j = 0; j < w; ++j) y[j] = u[j];
+    u += w;
   }
 }
 

@@ -22,6 +22,7 @@ class Demux final : public Block {
 
  private:
   std::vector<int> widths_;  // empty: equal pieces
+  int outputs_ = 0;
 };
 
 }  // namespace blockflow::blocks

@@ -34,7 +34,7 @@ void Product::output(const BlockContext& ctx) const {
   double* y = ctx.out(0).data();
   const int n = ctx.out_width(0);
   for (int j = 0; j < n; ++j) y[j] = 1.0;
-  for (int i = 0; i < num_inputs(); ++i) {
+  for (int i = 0, inputs = static_cast<int>(ops_.size()); i < inputs; ++i) {  // one op per input
     const double* u = ctx.in(i).data();
     const int step = ctx.in_width(i) != n ? 0 : 1;  // width 1, expanded
     if (ops_[i] == '*') {

@@ -39,7 +39,7 @@ void Sum::output(const BlockContext& ctx) const {
   double* y = ctx.out(0).data();
   const int n = ctx.out_width(0);
   for (int j = 0; j < n; ++j) y[j] = 0.0;
-  for (int i = 0; i < num_inputs(); ++i) {
+  for (int i = 0, inputs = static_cast<int>(signs_.size()); i < inputs; ++i) {  // one sign per input
     const double s = signs_[i];
     const double* u = ctx.in(i).data();
     if (ctx.in_width(i) == n) {

@@ -12,6 +12,7 @@ namespace blockflow::blocks {
 WeightedSum::WeightedSum(const BlockConfig& config) {
   const int n = config.params.has("inputs") ? config.params.integer("inputs")
                                             : std::max(1, config.highest_numbered_input());
+  inputs_ = n;
   add_input("w", n);
   for (int i = 1; i <= n; ++i) add_input("u" + std::to_string(i));
   add_output("y");
@@ -36,9 +37,16 @@ void WeightedSum::resolve_widths(std::span<const int> input_widths) {
 }
 
 void WeightedSum::output(const BlockContext& ctx) const {
-  Vector y = ctx.out(0);
-  y.setZero();
-  for (int i = 1; i < num_inputs(); ++i) y += ctx.in_scalar(0, i - 1) * ctx.in(i);
+  // Plain loops: a few numbers each, where Eigen's dynamic-size set-up costs more than the sum.
+  double* const y = ctx.out(0).data();
+  const int n = ctx.out_width(0);
+  const double* const w = ctx.in(0).data();
+  for (int j = 0; j < n; ++j) y[j] = 0.0;
+  for (int i = 1; i <= inputs_; ++i) {
+    const double wi = w[i - 1];
+    const double* const u = ctx.in(i).data();
+    for (int j = 0; j < n; ++j) y[j] += wi * u[j];
+  }
 }
 
 void register_weighted_sum(Registry& registry) {
