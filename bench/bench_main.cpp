@@ -1,6 +1,7 @@
 // blockflow_bench: Google Benchmark's main, plus a summary computed from the medians of this
-// very run: engine / baseline ratios for every "<name>/engine" with a "<name>/baseline", the
-// gain chain's cost per block and step, and the parse + build time, each against its target
+// very run: engine / baseline ratios for every "<name>/engine" with a "<name>/baseline" (the
+// targets are for open_loop and direct; the others explain those), the gain chain's cost per
+// block and step, and the parse + build time, each against its target
 // (docs/performance.md). Every Google Benchmark flag works as usual; tools/bench passes
 // --benchmark_repetitions (>= 5), interleaving and aggregate-only display.
 #include <benchmark/benchmark.h>
@@ -76,6 +77,7 @@ void print_summary(std::FILE* out, const std::map<std::string, Median>& m) {
     const double steps = engine.counters.count("steps") ? engine.counters.at("steps") : 0.0;
     std::fprintf(out, "| %s | %s | %s | %.3f | %.3g |\n", base.c_str(), seconds(engine.cpu_s).c_str(),
                 seconds(b->second.cpu_s).c_str(), ratio, steps > 0 ? steps / engine.cpu_s : 0.0);
+    if (base != "open_loop" && base != "direct") continue;  // the two cases; the rest explain them
     char line[160];
     std::snprintf(line, sizeof line, "%s engine / baseline = %.3f (target <= 1.3, aim 1.1): %s", base.c_str(), ratio,
                   verdict(ratio <= 1.3));

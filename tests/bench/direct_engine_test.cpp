@@ -13,9 +13,13 @@
 namespace blockflow::bench {
 namespace {
 
-TEST(DirectBaseline, equals_the_engine_running_fig1_direct_json) {
-  const LoadedDiagram d = load_diagram(source_dir() / "diagrams/fig1_direct.json");
-  const DirectSettings s;
+// nsub: RK4 steps per control period, 10 as in the diagram, or 1 (max_step = Tm), the variant
+// the benchmarks run to tell the plant's share of the time from the controllers'.
+void expect_baseline_equals_engine(int nsub) {
+  LoadedDiagram d = load_diagram(source_dir() / "diagrams/fig1_direct.json");
+  DirectSettings s;
+  s.nsub = nsub;
+  if (nsub != 10) d.spec.simulation.max_step = s.Tm / nsub;
   ASSERT_EQ(d.spec.simulation.t_end, s.t_end);
   ASSERT_EQ(d.spec.simulation.max_step, s.Tm / s.nsub);
   const std::uint64_t seed = d.spec.parameters.at("seed").get<std::uint64_t>();
@@ -74,6 +78,10 @@ TEST(DirectBaseline, equals_the_engine_running_fig1_direct_json) {
     std::printf("%-12s engine %.12g baseline %.12g\n", name.c_str(), value, want);
   }
 }
+
+TEST(DirectBaseline, equals_the_engine_running_fig1_direct_json) { expect_baseline_equals_engine(10); }
+
+TEST(DirectBaseline, equals_the_engine_with_one_rk4_step_per_period) { expect_baseline_equals_engine(1); }
 
 }  // namespace
 }  // namespace blockflow::bench
