@@ -6,8 +6,10 @@ namespace blockflow::bench {
 
 long long OpenLoopSettings::periods() const { return static_cast<long long>(std::ceil(t_end / Tm - 1e-9)); }
 
-void run_open_loop_baseline(const OpenLoopSettings& s, double* rows) {
-  Plant plant(s.motor, s.gear);
+namespace {
+template <class P>
+void run_open_loop(const OpenLoopSettings& s, double* rows) {
+  P plant(s.motor, s.gear);
   const long long n = s.periods();
   const double h = s.Tm / s.nsub;
   for (long long k = 0; k < n; ++k) {
@@ -19,5 +21,10 @@ void run_open_loop_baseline(const OpenLoopSettings& s, double* rows) {
     plant.advance(e_a, h, s.nsub);
   }
 }
+}  // namespace
+
+void run_open_loop_baseline(const OpenLoopSettings& s, double* rows) { run_open_loop<Plant>(s, rows); }
+
+void run_open_loop_scalar_baseline(const OpenLoopSettings& s, double* rows) { run_open_loop<ScalarPlant>(s, rows); }
 
 }  // namespace blockflow::bench

@@ -24,5 +24,7 @@ struct OpenLoopSettings {
 
 // Runs the plant and writes periods() rows of {t, theta_motor, theta_load} into rows[0 .. 3 periods()).
 void run_open_loop_baseline(const OpenLoopSettings& s, double* rows);
+// The same with ScalarPlant (baseline_plant.h): the state in three doubles instead of a Vector3d.
+void run_open_loop_scalar_baseline(const OpenLoopSettings& s, double* rows);
 
 }  // namespace blockflow::bench

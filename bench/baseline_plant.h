@@ -63,4 +63,50 @@ class Plant {
   double theta_L_;
 };
 
+// The same plant with the state in three doubles and every expression written out, as one might
+// write it without Eigen: the same operations in the same order as Plant. GCC 12 compiles
+// Plant's Vector3d expressions with stores and reloads through the stack in the open loop; this
+// one stays in registers (docs/performance.md, "the open loop written with scalars").
+class ScalarPlant {
+ public:
+  ScalarPlant(const MotorParams& motor, const BacklashParams& gear) : p_(motor), g_(gear), theta_L_(gear.initial) {
+    backlash();
+  }
+
+  double theta_motor() const { return th_; }
+  double theta_load() const { return theta_L_; }
+
+  void advance(double e_a, double h, int nsub) {
+    const double half = 0.5 * h, sixth = h / 6.0;
+    for (int i = 0; i < nsub; ++i) {
+      double a1, w1, t1, a2, w2, t2, a3, w3, t3, a4, w4, t4;
+      f(ia_, om_, e_a, a1, w1, t1);
+      f(ia_ + half * a1, om_ + half * w1, e_a, a2, w2, t2);
+      f(ia_ + half * a2, om_ + half * w2, e_a, a3, w3, t3);
+      f(ia_ + h * a3, om_ + h * w3, e_a, a4, w4, t4);
+      ia_ += sixth * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+      om_ += sixth * (w1 + 2.0 * w2 + 2.0 * w3 + w4);
+      th_ += sixth * (t1 + 2.0 * t2 + 2.0 * t3 + t4);
+      backlash();
+    }
+  }
+
+ private:
+  void f(double ia, double om, double e_a, double& dia, double& dom, double& dth) const {
+    dia = (e_a - p_.Ra * ia - p_.Kb * om) / p_.La;  // eq. (15)
+    dom = (p_.Ki * ia - p_.Bm * om) / p_.Jm;        // eq. (16)
+    dth = om;
+  }
+  void backlash() {
+    const double up = g_.m * (th_ - g_.CR), dn = g_.m * (th_ - g_.CL);
+    if (up > theta_L_) theta_L_ = up;
+    else if (dn < theta_L_) theta_L_ = dn;
+  }
+
+  MotorParams p_;
+  BacklashParams g_;
+  double ia_ = 0.0, om_ = 0.0, th_ = 0.0;
+  double theta_L_;
+};
+
 }  // namespace blockflow::bench

@@ -20,18 +20,23 @@ const LoadedDiagram& open_loop() {
 
 void open_loop_engine(benchmark::State& state) { run_engine_iterations(state, open_loop(), OpenLoopSettings{}.periods()); }
 
-void open_loop_baseline(benchmark::State& state) {
+void open_loop_baseline(benchmark::State& state, void (*run)(const OpenLoopSettings&, double*)) {
   const OpenLoopSettings s;
   std::vector<double> rows(static_cast<std::size_t>(3 * s.periods()));
   for (auto _ : state) {
-    run_open_loop_baseline(s, rows.data());
+    run(s, rows.data());
     benchmark::DoNotOptimize(rows.data());
   }
   state.counters["steps"] = static_cast<double>(s.periods() * s.nsub);
 }
 
 BENCHMARK(open_loop_engine)->Name("open_loop/engine")->Unit(benchmark::kMillisecond);
-BENCHMARK(open_loop_baseline)->Name("open_loop/baseline")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(open_loop_baseline, eigen, &run_open_loop_baseline)->Name("open_loop/baseline")->Unit(benchmark::kMillisecond);
+// Not in the ratio the issue sets (its baseline is written with Eigen's fixed-size types): the
+// same loop with the state in scalars, which GCC compiles better (docs/performance.md).
+BENCHMARK_CAPTURE(open_loop_baseline, scalar, &run_open_loop_scalar_baseline)
+    ->Name("open_loop/baseline_scalar")
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace blockflow::bench

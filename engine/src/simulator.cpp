@@ -41,7 +41,26 @@ std::string time_text(double t) {
 class Simulator::Derivatives final : public OdeSystem {
  public:
   explicit Derivatives(Simulator& s) : s_(s) {}
+  // Called once the plan is made (the constructor's end): whether a stage is one block's
+  // derivatives and nothing else, the common case of one plant fed by held discrete signals.
+  void prepare() {
+    single_ = s_.stage_calls_.empty() && s_.stateful_calls_.size() == 1;
+    if (single_) only_ = s_.stateful_calls_.front();
+  }
   void derivatives(double t, const Eigen::VectorXd& x, Eigen::VectorXd& xdot) override {
+    if (single_) {
+      const Context& c = s_.context_;
+      only_.block->derivatives(BlockContext(t, const_cast<double*>(c.signals.data()), only_.packed, x.data(), c.xd.data(),
+                                            const_cast<double*>(c.work.data())),
+                               Vector(xdot.data() + only_.packed[BlockLayout::kPackedX], only_.packed[BlockLayout::kPackedX + 1]));
+      return;
+    }
+    every_block(t, x, xdot);
+  }
+
+ private:
+  // The general stage, out of line so that the single block's path above stays short.
+  [[gnu::noinline]] void every_block(double t, const Eigen::VectorXd& x, Eigen::VectorXd& xdot) {
     Simulator& s = s_;
     if (!s.stage_calls_.empty()) s.compute_outputs(s.stage_calls_, t, x.data());
     double* const signals = s.context_.signals.data();
@@ -49,20 +68,14 @@ class Simulator::Derivatives final : public OdeSystem {
     double* const work = s.context_.work.data();
     const double* const xs = x.data();
     double* const xdots = xdot.data();
-    const Call* c = s.stateful_calls_.data();
-    const Call* const end = c + s.stateful_calls_.size();
-    if (end - c == 1) {  // one block with continuous state (a plant): no loop to keep alive
-      c->block->derivatives(BlockContext(t, signals, c->packed, xs, xd, work),
-                            Vector(xdots + c->packed[BlockLayout::kPackedX], c->packed[BlockLayout::kPackedX + 1]));
-      return;
-    }
-    for (; c != end; ++c)
-      c->block->derivatives(BlockContext(t, signals, c->packed, xs, xd, work),
-                            Vector(xdots + c->packed[BlockLayout::kPackedX], c->packed[BlockLayout::kPackedX + 1]));
+    for (const Call& c : s.stateful_calls_)
+      c.block->derivatives(BlockContext(t, signals, c.packed, xs, xd, work),
+                           Vector(xdots + c.packed[BlockLayout::kPackedX], c.packed[BlockLayout::kPackedX + 1]));
   }
 
- private:
   Simulator& s_;
+  bool single_ = false;
+  Call only_{};
 };
 
 Simulator::Simulator(const Diagram& diagram, SimulationSettings settings)
@@ -114,6 +127,7 @@ Simulator::Simulator(const Diagram& diagram, SimulationSettings settings)
     end_tick_ = static_cast<long long>(ticks);
   }
   context_ = diagram_.make_context();
+  derivatives_->prepare();
 }
 
 Simulator::~Simulator() = default;

@@ -46,5 +46,16 @@ TEST(OpenLoopBaseline, equals_the_engine_running_dc_motor_open_loop_json) {
               s.periods(), largest, worst);
 }
 
+// The scalar variant does the same operations in the same order as the Vector3d one: equal to
+// the bit over the whole run.
+TEST(OpenLoopBaseline, scalar_variant_equals_the_eigen_one) {
+  const OpenLoopSettings s;
+  std::vector<double> eigen(static_cast<std::size_t>(3 * s.periods())), scalar(eigen.size());
+  run_open_loop_baseline(s, eigen.data());
+  run_open_loop_scalar_baseline(s, scalar.data());
+  for (std::size_t i = 0; i < eigen.size(); ++i) ASSERT_EQ(eigen[i], scalar[i]) << "value " << i;
+  EXPECT_GT(std::fabs(eigen[eigen.size() - 2]), 1.0);  // the motor moved
+}
+
 }  // namespace
 }  // namespace blockflow::bench
