@@ -25,6 +25,10 @@ find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# No a * b + c fused into one rounding behind our back (g++ contracts by default where the target
+# has FMA, e.g. with -march=native): results then do not depend on how a loop was unrolled or
+# inlined (the neural blocks' compiled-size copies equal their generic copy to the bit).
+add_compile_options(-ffp-contract=off)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # GCC 12 false positive on std::string concatenation at -O2 (GCC bug 105329)
   add_compile_options(-Wno-restrict)

@@ -7,7 +7,9 @@
 //
 // Every kernel performs the same operations in the same order whatever the Dims, so a
 // specialised copy and the generic one give the same numbers to the bit
-// (tests/unit/rtnn_test.cpp checks it through the blocks).
+// (tests/unit/rtnn_kernels_test.cpp checks it through the blocks). That holds as long as the
+// compiler may not contract a * b + c into a fused multiply-add in one copy and not in the other:
+// the build sets -ffp-contract=off (CMakeLists.txt).
 //
 // A network's numbers (a Net, rtnn.h) are one flat array: J (N), B (N×M), C (L×N), then the
 // previous raw corrections dJ, dB, dC; matrices column-major, C(l, n) = C[l + L n],

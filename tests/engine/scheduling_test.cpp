@@ -205,5 +205,32 @@ TEST(Scheduling, AdvanceInTwoPartsMatchesOneRun) {
   EXPECT_EQ(one.context().xd[0], 200.0);
 }
 
+// The fixed step over one long interval (no discrete rate: the whole run): n = t_end / max_step
+// steps of h = t_end / n, step k ending at exactly k h, not at a sum of k steps that drifts
+// (over 100 000 steps the sum is off by ~1e-9 and takes a step more or less).
+TEST(Scheduling, FixedStepTimesAreMultiplesOfTheStepOverALongInterval) {
+  Eigen::MatrixXd A(1, 1);
+  A << -0.1;
+  Eigen::VectorXd x0(1);
+  x0 << 1.0;
+  DiagramBuilder b;
+  b.add_block("ode", std::make_unique<LinearOde>(A, x0));
+  b.add_block("probe", std::make_unique<Probe>(SampleTime::continuous()));
+  b.connect("ode.y", "probe.u");
+  auto d = b.build();
+  Simulator sim(*d, settings(100.0, "rk4", 0.001));
+  MemoryRecorder rec;
+  sim.add_observer(&rec);
+  sim.run();
+  EXPECT_EQ(sim.steps(), 100000);
+  const auto& t = rec.trace("probe").t;
+  ASSERT_EQ(t.size(), 100001u);
+  const double h = 100.0 / 100000.0;
+  for (std::size_t k = 0; k < t.size(); k += 997) ASSERT_EQ(t[k], static_cast<double>(k) * h) << "step " << k;
+  EXPECT_EQ(t.back(), 100.0);
+  // x = e^{-0.1 t}: RK4's global error at h = 1e-3 is far below 1e-12.
+  EXPECT_NEAR(sim.context().x[0], std::exp(-10.0), 1e-12);
+}
+
 }  // namespace
 }  // namespace blockflow::testing

@@ -49,6 +49,7 @@ const Registry& registry_with_generic_copies() {
 struct Ran {
   std::unique_ptr<Diagram> diagram;
   MemoryRecorder recorder;
+  Context initial, final;
 };
 
 Ran run_with(const nlohmann::json& doc) {
@@ -57,9 +58,11 @@ Ran run_with(const nlohmann::json& doc) {
   const DiagramSpec spec = parse_diagram(doc.dump(), "test.json", o);
   Ran r;
   r.diagram = build_diagram(spec, registry_with_generic_copies());
+  r.initial = r.diagram->make_context();
   Simulator sim(*r.diagram, spec.simulation);
   sim.add_observer(&r.recorder);
   sim.run();
+  r.final = sim.context();
   return r;
 }
 
@@ -174,8 +177,14 @@ TEST(RtnnKernels, EverySpecialisedSizeComputesWhatTheGenericCopyDoes) {
       for (std::size_t c = 0; c < half; ++c, ++compared)
         ASSERT_EQ(t.rows[row][c], t.rows[row][half + c]) << t.columns[c] << " at t = " << t.t[row];
     EXPECT_GT(compared, 0u);
-    // The comparison means something only if the networks moved: the identifier's output changed.
-    EXPECT_NE(t.rows[1][0], t.rows.back()[0]);
+    // The comparison means something only if the networks learnt: every network's weights (the
+    // first values of its discrete state, docs/neural.md) moved from their initial draw.
+    for (const char* id : {"id", "fb", "ff", "id_generic", "fb_generic", "ff_generic"}) {
+      const int b = r.diagram->find_block(id);
+      ASSERT_GE(b, 0) << id;
+      const int at = r.diagram->layout(b).xd_offset, weights = N + N * (id[0] == 'f' && id[1] == 'b' ? N : 1) + N;
+      EXPECT_NE(r.initial.xd.segment(at, weights), r.final.xd.segment(at, weights)) << id << " did not learn";
+    }
   }
 }
 

@@ -16,9 +16,10 @@ class FixedStep : public Solver {
   Method method_;
   double inv_max_step_;  // 1 / max_step
   Eigen::VectorXd k1_, k2_, k3_, k4_, tmp_;
-  // The steps planned towards plan_target_: plan_left_ more of plan_h_, the next from plan_next_t_.
-  double plan_target_ = 0.0, plan_next_t_ = 0.0, plan_h_ = 0.0;
-  long long plan_left_ = 0;
+  // The steps planned towards plan_target_: plan_steps_ of plan_h_ from plan_t0_, plan_left_ of
+  // them still to take, the next from plan_next_t_.
+  double plan_target_ = 0.0, plan_t0_ = 0.0, plan_next_t_ = 0.0, plan_h_ = 0.0;
+  long long plan_steps_ = 0, plan_left_ = 0;
 };
 
 }  // namespace blockflow::solvers
