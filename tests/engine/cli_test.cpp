@@ -224,7 +224,9 @@ TEST(CliSignals, SigtermKeepsEveryFinishedRow) {
     const double t = std::stod(a);
     std::stod(b);
     std::stod(c);
-    if (rows > 0) EXPECT_NEAR(t - last_t, 0.01, 1e-9);
+    if (rows > 0) {
+      EXPECT_NEAR(t - last_t, 0.01, 1e-9);
+    }
     last_t = t;
     ++rows;
   }
