@@ -31,13 +31,8 @@ struct Layout {
   int state_size() const { return Y1() + d.L(); }
   // work
   int learnt() const { return d.net_size(); }
-  int Z() const { return learnt() + 1; }
-  int Y() const { return Z() + d.N(); }
-  int E() const { return Y() + d.L(); }
-  int delta() const { return E() + d.L(); }
-  int R() const { return delta() + d.L(); }
-  int nW() const { return R() + d.N(); }
-  int work_size() const { return nW() + d.weights(); }
+  rtnn::PassScratch<D> pass{d, learnt() + 1};
+  int work_size() const { return pass.end(); }
 };
 
 template <class D>
@@ -52,15 +47,15 @@ struct ControllerKernel {
     if (w1 > 0.0) {
       // The snapshot of hit k−1: forward at X(k−1), with C as it still is.
       const double* e = ctx.in(1).data();
-      double* E = wk + at.E();
+      double* E = wk + at.pass.E();
       for (int l = 0; l < d.L(); ++l) E[l] = (p.sign * w1) * e[l];
       rtnn::learn_k(d, xd, wk, xd + at.Z1(), xd + at.Y1(), E, xd + at.X2(), xd + at.U2(), 1.0, p.eta, p.alpha,
-                    p.J_max, wk + at.delta(), wk + at.R(), wk + at.nW());
+                    p.J_max, wk + at.pass.delta(), wk + at.pass.R(), wk + at.pass.nW());
     }
     const double* net = w1 > 0.0 ? wk : xd;  // the weights from now on
-    rtnn::forward_k(d, net, xd + at.X(), wk + at.Z(), wk + at.Y());
+    rtnn::forward_k(d, net, xd + at.X(), wk + at.pass.Z(), wk + at.pass.Y());
     double* y = ctx.out(0).data();
-    for (int l = 0; l < d.L(); ++l) y[l] = wk[at.Y() + l];
+    for (int l = 0; l < d.L(); ++l) y[l] = wk[at.pass.Y() + l];
   }
 
   static void update(const RtnnController::Learning& p, const BlockContext& ctx, Vector state) {
@@ -73,8 +68,8 @@ struct ControllerKernel {
     std::copy_n(xd + at.U1(), d.M(), xd + at.U2());
     rtnn::advance_k(d, xd, xd + at.X(), xd + at.X1(), ctx.in(0).data(), xd + at.U1());
     xd[at.w1()] = p.has_learn ? ctx.in_scalar(2) : 1.0;
-    std::copy_n(wk + at.Z(), d.N(), xd + at.Z1());  // output()'s forward at X(k)
-    std::copy_n(wk + at.Y(), d.L(), xd + at.Y1());
+    std::copy_n(wk + at.pass.Z(), d.N(), xd + at.Z1());  // output()'s forward at X(k)
+    std::copy_n(wk + at.pass.Y(), d.L(), xd + at.Y1());
   }
 
   static constexpr RtnnController::Kernels value{&output, &update};

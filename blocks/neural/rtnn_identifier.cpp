@@ -27,13 +27,8 @@ struct Layout {
   // work
   int X_hat() const { return d.net_size(); }
   int learnt() const { return X_hat() + d.N(); }
-  int Z() const { return learnt() + 1; }
-  int Y() const { return Z() + d.N(); }
-  int E() const { return Y() + d.L(); }
-  int delta() const { return E() + d.L(); }
-  int R() const { return delta() + d.L(); }
-  int nW() const { return R() + d.N(); }
-  int Xf() const { return nW() + d.weights(); }
+  rtnn::PassScratch<D> pass{d, learnt() + 1};
+  int Xf() const { return pass.end(); }
   int work_size() const { return Xf() + d.N(); }
 };
 
@@ -46,10 +41,10 @@ struct IdentifierKernel {
     const double* const xd = ctx.xd().data();
     double* const wk = ctx.work().data();
     double* const X_hat = wk + at.X_hat();
-    double* const Z = wk + at.Z();
-    double* const Y = wk + at.Y();
-    double* const E = wk + at.E();
-    double* const R = wk + at.R();
+    double* const Z = wk + at.pass.Z();
+    double* const Y = wk + at.pass.Y();
+    double* const E = wk + at.pass.E();
+    double* const R = wk + at.pass.R();
 
     const double* T = ctx.in(1).data();
     const double w = p.has_learn ? ctx.in_scalar(2) : 1.0;
@@ -60,9 +55,9 @@ struct IdentifierKernel {
     wk[at.learnt()] = w > 0.0 ? 1.0 : 0.0;
     if (w > 0.0)  // R (for the correction) unweighted, the corrections times w
       rtnn::learn_k(d, xd, wk, Z, Y, E, xd + at.X_prev(), xd + at.U_prev(), w, p.eta, p.alpha, p.J_max,
-                    wk + at.delta(), R, wk + at.nW());
+                    wk + at.pass.delta(), R, wk + at.pass.nW());
     else
-      rtnn::backprop_state_k(d, xd, Z, Y, E, wk + at.delta(), R);
+      rtnn::backprop_state_k(d, xd, Z, Y, E, wk + at.pass.delta(), R);
     const double* const net = w > 0.0 ? wk : xd;  // the weights from now on
     const double* const X = xd + at.X();
     for (int n = 0; n < N; ++n) X_hat[n] = X[n] + p.eta_x * R[n];  // X̂(k)

@@ -48,6 +48,21 @@ struct Dims {
 };
 using GenericDims = Dims<0, 0, 0>;
 
+// Where one forward and backward pass keeps its values in a block's work array, from offset
+// `at`: Z (N), Y (L), E (L), δ (L), R (N), the corrections nW (weights()).
+template <class D>
+struct PassScratch {
+  D d;
+  int at;
+  int Z() const { return at; }
+  int Y() const { return Z() + d.N(); }
+  int E() const { return Y() + d.L(); }
+  int delta() const { return E() + d.L(); }
+  int R() const { return delta() + d.L(); }
+  int nW() const { return R() + d.N(); }
+  int end() const { return nW() + d.weights(); }
+};
+
 // Z = tanh(X), Y = tanh(C Z).
 template <class D>
 void forward_k(const D& d, const double* net, const double* X, double* Z, double* Y) {
