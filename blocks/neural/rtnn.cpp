@@ -22,6 +22,22 @@ GenericDims dims_of(const Net& net) {
 }
 }  // namespace
 
+namespace {
+PassScratch<GenericDims> pass_of(const Shape& s) { return {GenericDims(s), 0}; }
+}  // namespace
+
+Scratch::Scratch(double* p, const Shape& s)
+    : Z(p + pass_of(s).Z(), s.N),
+      Y(p + pass_of(s).Y(), s.L),
+      E(p + pass_of(s).E(), s.L),
+      delta(p + pass_of(s).delta(), s.L),
+      R(p + pass_of(s).R(), s.N),
+      nJ(p + pass_of(s).nW(), s.N),
+      nB(p + pass_of(s).nW() + s.N, s.N, s.M),
+      nC(p + pass_of(s).nW() + s.N + s.N * s.M, s.L, s.N) {}
+
+int Scratch::size(const Shape& s) { return pass_of(s).end(); }
+
 void forward(const Net& net, const Eigen::Ref<const Eigen::VectorXd>& X, Scratch& s) {
   forward_k(dims_of(net), net.J.data(), X.data(), s.Z.data(), s.Y.data());
 }

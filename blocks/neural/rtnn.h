@@ -51,18 +51,11 @@ struct Net {
 };
 
 // Scratch for one forward and backward pass: Z (N), Y (L), E (L), δ (L), R (N), and a new
-// correction nJ, nB, nC (weights()).
+// correction nJ, nB, nC (weights()) — the layout rtnn_kernels.h's PassScratch defines, which
+// the blocks' work areas embed.
 struct Scratch {
-  Scratch(double* p, const Shape& s)
-      : Z(p, s.N),
-        Y(p + s.N, s.L),
-        E(p + s.N + s.L, s.L),
-        delta(p + s.N + 2 * s.L, s.L),
-        R(p + s.N + 3 * s.L, s.N),
-        nJ(p + 2 * s.N + 3 * s.L, s.N),
-        nB(p + 3 * s.N + 3 * s.L, s.N, s.M),
-        nC(p + 3 * s.N + 3 * s.L + s.N * s.M, s.L, s.N) {}
-  static int size(const Shape& s) { return 2 * s.N + 3 * s.L + s.weights(); }
+  Scratch(double* p, const Shape& s);
+  static int size(const Shape& s);
   Vec Z, Y, E, delta, R, nJ;
   Mat nB, nC;
 };

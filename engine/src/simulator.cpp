@@ -49,9 +49,8 @@ class Simulator::Derivatives final : public OdeSystem {
   }
   void derivatives(double t, const Eigen::VectorXd& x, Eigen::VectorXd& xdot) override {
     if (single_) {
-      const Context& c = s_.context_;
-      only_.block->derivatives(BlockContext(t, const_cast<double*>(c.signals.data()), only_.packed, x.data(), c.xd.data(),
-                                            const_cast<double*>(c.work.data())),
+      Context& c = s_.context_;
+      only_.block->derivatives(BlockContext(t, c.signals.data(), only_.packed, x.data(), c.xd.data(), c.work.data()),
                                Vector(xdot.data() + only_.packed[BlockLayout::kPackedX], only_.packed[BlockLayout::kPackedX + 1]));
       return;
     }
@@ -116,7 +115,7 @@ Simulator::Simulator(const Diagram& diagram, SimulationSettings settings)
     for (std::size_t p = 0; p < L.input_offset.size(); ++p)
       for (int e = 0; e < L.input_width[p]; ++e) record_index_.push_back(L.input_offset[p] + e);
     record_begin_.push_back(static_cast<int>(record_index_.size()));
-    widest = std::max(widest, static_cast<std::size_t>(record_begin_.back() - record_begin_[record_begin_.size() - 2]));
+    widest = std::max(widest, r.columns.size());  // one column per element
   }
   row_.resize(widest);
   if (diagram_.base_period() > 0.0) {

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -179,12 +180,15 @@ TEST(RtnnKernels, EverySpecialisedSizeComputesWhatTheGenericCopyDoes) {
     EXPECT_GT(compared, 0u);
     // The comparison means something only if the networks learnt: every network's weights (the
     // first values of its discrete state, docs/neural.md) moved from their initial draw.
-    for (const char* id : {"id", "fb", "ff", "id_generic", "fb_generic", "ff_generic"}) {
-      const int b = r.diagram->find_block(id);
-      ASSERT_GE(b, 0) << id;
-      const int at = r.diagram->layout(b).xd_offset, weights = N + N * (id[0] == 'f' && id[1] == 'b' ? N : 1) + N;
-      EXPECT_NE(r.initial.xd.segment(at, weights), r.final.xd.segment(at, weights)) << id << " did not learn";
-    }
+    const std::pair<std::string, int> inputs[] = {{"id", 1}, {"fb", N}, {"ff", 1}};  // block, M
+    for (const std::string suffix : {"", "_generic"})
+      for (const auto& [name, M] : inputs) {
+        const std::string id = name + suffix;
+        const int b = r.diagram->find_block(id);
+        ASSERT_GE(b, 0) << id;
+        const int at = r.diagram->layout(b).xd_offset, weights = N + N * M + N;  // J, B, C (L = 1)
+        EXPECT_NE(r.initial.xd.segment(at, weights), r.final.xd.segment(at, weights)) << id << " did not learn";
+      }
   }
 }
 

@@ -56,9 +56,8 @@ double FixedStep::step(OdeSystem& f, double t, double t_target, Eigen::VectorXd&
   // While the caller keeps aiming at it from where the last step ended, the plan goes on (no
   // new division and rounding per step); anything else plans afresh. The Simulator's intervals
   // end at a hit, a time event or the t_stop of its advance_to, so a plan never outlives the
-  // call that made it (a stopped run does not resume). Step k ends
-  // at t0 + k h (not at the previous end plus h, which drifts over a long span), the last one
-  // exactly at t_target.
+  // call that made it (a stopped run does not resume). Step k ends at t0 + k h (not at the
+  // previous end plus h, which drifts over a long span), the last one exactly at t_target.
   if (!(t_target == plan_target_ && t == plan_next_t_ && plan_left_ > 0)) {
     plan_steps_ = plan_left_ = steps_left(t_target - t, inv_max_step_);
     plan_h_ = (t_target - t) / static_cast<double>(plan_steps_);
