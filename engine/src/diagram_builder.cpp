@@ -17,6 +17,7 @@ namespace {
 
 constexpr long long kMaxTotal = 100'000'000;         // all signals, all states
 constexpr long long kMaxBaseTicksPerPeriod = 10'000; // base = smallest period / q, q <= this
+constexpr double kTickTolerance = 1e-12;        // relative: a period or offset is n base ticks
 
 std::string port_list(const std::vector<Port>& ports) {
   if (ports.empty()) return "(none)";
@@ -451,8 +452,12 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
         const double cand = smallest / static_cast<double>(q);
         bool ok = true;
         for (double t : times) {
-          const double r = t / cand;
-          if (std::fabs(r - std::round(r)) > 1e-9 * std::max(1.0, r)) { ok = false; break; }
+          // t must be a whole number of ticks up to round-off in t itself (kTickTolerance of
+          // t): 0.1 and 0.3 pass, 0.1 and 0.0333333333 (1/30 less 3e-11) do not. A tolerance
+          // relative to the tick count instead would grow with q and snap such a period to a
+          // nearby one, so that the other rate's hits drift.
+          const double n = std::round(t / cand);
+          if (n < 1 || std::fabs(t - n * cand) > kTickTolerance * t) { ok = false; break; }
         }
         if (ok) base = cand;
       }

@@ -89,6 +89,36 @@ TEST(Scheduling, IncommensurateRatesAreRejected) {
   }
 }
 
+// A period a little off a multiple of another (0.0333333333 against 0.1: 1/30 less 3e-11)
+// is refused, not snapped to 1/30 with the 0.1 s rate then hitting at 0.0999999999 k (31
+// times in 3 s instead of 30). The double nearest 1/30 is accepted: 0.1 = 3 of its ticks up
+// to round-off, and the 0.1 s block hits exactly 30 times, the last at 2.9.
+TEST(Scheduling, APeriodOffAMultipleByMoreThanRoundOffIsRefused) {
+  auto two_rates = [](double slow, double fast) {
+    DiagramBuilder b;
+    b.add_block("slow_clock", std::make_unique<Time>(SampleTime::discrete(slow)));
+    b.add_block("slow", std::make_unique<Probe>(SampleTime::discrete(slow)));
+    b.add_block("fast", std::make_unique<Counter>(SampleTime::discrete(fast)));
+    b.connect("slow_clock.y", "slow.u");
+    return b.build();
+  };
+  try {
+    two_rates(0.1, 0.0333333333);
+    FAIL() << "0.1 and 0.0333333333 accepted";
+  } catch (const DiagramError& e) {
+    EXPECT_TRUE(e.has("sample_time.incommensurate")) << e.what();
+  }
+  auto d = two_rates(0.1, 1.0 / 30.0);
+  Simulator sim(*d, settings(3.0));
+  MemoryRecorder rec;
+  sim.add_observer(&rec);
+  sim.run();
+  const auto& tr = rec.trace("slow");
+  ASSERT_EQ(tr.t.size(), 30u);
+  for (std::size_t n = 0; n < tr.t.size(); ++n) EXPECT_NEAR(tr.t[n], 0.1 * static_cast<double>(n), 1e-14) << n;
+  EXPECT_EQ(sim.hits(d->rate_of(d->find_block("fast"))), 90);
+}
+
 // An inherited-rate block driven by a discrete one runs at that rate and holds in between:
 // the probe at 0.001 s sees a staircase.
 TEST(Scheduling, InheritedRateFollowsItsDriverAndHolds) {
