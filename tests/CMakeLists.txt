@@ -15,7 +15,7 @@ target_compile_definitions(blockflow_tests PRIVATE
   BLOCKFLOW_CLI="$<TARGET_FILE:blockflow>")
 # Only the plugin tests need to know where the test plugins are (a target-wide definition would
 # recompile every test file when it changes).
-set_source_files_properties(engine/plugin_test.cpp PROPERTIES
+set_source_files_properties(engine/plugin_test.cpp engine/block_failure_test.cpp PROPERTIES
   COMPILE_DEFINITIONS BLOCKFLOW_TEST_PLUGIN_DIR="${BLOCKFLOW_TEST_PLUGIN_DIR}")
 add_dependencies(blockflow_tests blockflow ${BLOCKFLOW_TEST_PLUGINS})
 gtest_discover_tests(blockflow_tests DISCOVERY_TIMEOUT 60)

@@ -1,5 +1,7 @@
 #include "blockflow/diagram.h"
 
+#include "blockflow/errors.h"
+
 namespace blockflow {
 
 int Diagram::find_block(const std::string& id) const {
@@ -21,12 +23,26 @@ Context Diagram::make_context() const {
   c.xd = Eigen::VectorXd::Zero(xd_size_);
   c.signals = Eigen::VectorXd::Zero(signal_size_);
   c.work = Eigen::VectorXd::Zero(work_size_);
-  for (int b = 0; b < num_blocks(); ++b) {
-    const BlockLayout& L = layouts_[b];
-    blocks_[b]->initialize(Vector(c.x.data() + L.x_offset, L.x_size), Vector(c.xd.data() + L.xd_offset, L.xd_size));
+  int b = 0;
+  const char* call = "initialize";
+  const auto failed = [&](const std::string& what) {
+    const Block& blk = *blocks_[b];
+    return DiagramError("block.failed", block_pointers_[b],
+                        "block '" + blk.id() + "' (" + blk.type() + "): " + call + "() threw" + what);
+  };
+  try {
+    for (b = 0; b < num_blocks(); ++b) {
+      const BlockLayout& L = layouts_[b];
+      blocks_[b]->initialize(Vector(c.x.data() + L.x_offset, L.x_size), Vector(c.xd.data() + L.xd_offset, L.xd_size));
+    }
+    call = "initial_outputs";
+    for (b = 0; b < num_blocks(); ++b)
+      blocks_[b]->initial_outputs(BlockContext(c.t, c.signals.data(), layouts_[b], c.x.data(), c.xd.data(), c.work.data()));
+  } catch (const std::exception& e) {
+    throw failed(std::string(": ") + e.what());
+  } catch (...) {
+    throw failed(" an exception that is not a std::exception");
   }
-  for (int b = 0; b < num_blocks(); ++b)
-    blocks_[b]->initial_outputs(BlockContext(c.t, c.signals.data(), layouts_[b], c.x.data(), c.xd.data(), c.work.data()));
   return c;
 }
 

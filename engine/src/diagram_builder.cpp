@@ -79,6 +79,7 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
   auto& blocks = d->blocks_;
   auto who = [&](int b) { return "block '" + blocks[b]->id() + "' (" + blocks[b]->type() + ")"; };
   auto block_ptr = [&](int b) { return pointers[b]; };
+  d->block_pointers_ = pointers;
 
   // ---- connections ----
   std::set<std::string> partly_wired;  // blocks with a skipped connection: no "unconnected" claims
@@ -197,6 +198,12 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
         failed[b] = 1;
       } catch (const ParamError& e) {
         diags.add(e.id(), block_ptr(b) + "/params/" + e.param(), who(b) + " parameter '" + e.param() + "': " + e.what());
+        failed[b] = 1;
+      } catch (const std::exception& e) {  // a bug in the block's code, not in the diagram
+        diags.add("block.failed", block_ptr(b), who(b) + ": resolve_widths() threw: " + e.what());
+        failed[b] = 1;
+      } catch (...) {
+        diags.add("block.failed", block_ptr(b), who(b) + ": resolve_widths() threw an exception that is not a std::exception");
         failed[b] = 1;
       }
     };

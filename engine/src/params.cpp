@@ -187,15 +187,43 @@ const nlohmann::json& Params::at(const std::string& name) const {
   return *it;
 }
 
-double Params::number(const std::string& name) const { return at(name).get<double>(); }
-int Params::integer(const std::string& name) const { return static_cast<int>(at(name).get<double>()); }
-bool Params::boolean(const std::string& name) const { return at(name).get<bool>(); }
-std::string Params::string(const std::string& name) const { return at(name).get<std::string>(); }
-std::vector<std::string> Params::strings(const std::string& name) const {
-  return at(name).get<std::vector<std::string>>();
+namespace {
+// A value read with another accessor than its schema type (a block whose code and schema
+// disagree): a ParamError naming the parameter, not the JSON library's own message.
+template <class F>
+auto read_as(const nlohmann::json& v, const std::string& name, const char* as, F&& get) -> decltype(get(v)) {
+  try {
+    return get(v);
+  } catch (const nlohmann::json::exception&) {
+    throw ParamError(name,
+                     "the block's code reads parameter '" + name + "' as " + as + ", but it is " + describe_json(v) +
+                         " (the block type's schema and its code disagree)",
+                     "param.type");
+  }
 }
-Eigen::VectorXd Params::vector(const std::string& name) const { return json_to_vector(at(name)); }
-Eigen::MatrixXd Params::matrix(const std::string& name) const { return json_to_matrix(at(name)); }
+}  // namespace
+
+double Params::number(const std::string& name) const {
+  return read_as(at(name), name, "a number", [](const nlohmann::json& v) { return v.get<double>(); });
+}
+int Params::integer(const std::string& name) const {
+  return read_as(at(name), name, "an integer", [](const nlohmann::json& v) { return static_cast<int>(v.get<double>()); });
+}
+bool Params::boolean(const std::string& name) const {
+  return read_as(at(name), name, "a boolean", [](const nlohmann::json& v) { return v.get<bool>(); });
+}
+std::string Params::string(const std::string& name) const {
+  return read_as(at(name), name, "a string", [](const nlohmann::json& v) { return v.get<std::string>(); });
+}
+std::vector<std::string> Params::strings(const std::string& name) const {
+  return read_as(at(name), name, "an array of strings", [](const nlohmann::json& v) { return v.get<std::vector<std::string>>(); });
+}
+Eigen::VectorXd Params::vector(const std::string& name) const {
+  return read_as(at(name), name, "a vector of numbers", [](const nlohmann::json& v) { return json_to_vector(v); });
+}
+Eigen::MatrixXd Params::matrix(const std::string& name) const {
+  return read_as(at(name), name, "a matrix of numbers", [](const nlohmann::json& v) { return json_to_matrix(v); });
+}
 const nlohmann::json& Params::json(const std::string& name) const { return at(name); }
 
 }  // namespace blockflow

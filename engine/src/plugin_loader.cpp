@@ -100,8 +100,11 @@ bool PluginLoader::load(const PluginRef& ref, Diagnostics& diags) {
       return fail("plugin.not_found", msg);
     }
   } else {
+    // A relative folder of the search path is relative to the current folder, whoever asks:
+    // the path is the process's (an environment variable), not the diagram's.
+    const fs::path cwd = fs::current_path(ec);
     for (const auto& dir : search_path_) {
-      const fs::path candidate = (dir.is_absolute() ? dir : base / dir) / ref.name;
+      const fs::path candidate = (dir.is_absolute() ? dir : cwd / dir) / ref.name;
       if (fs::exists(candidate, ec)) {
         lib = candidate.lexically_normal();
         break;
@@ -125,8 +128,14 @@ bool PluginLoader::load(const PluginRef& ref, Diagnostics& diags) {
   // ---- open it ----
   dlerror();
   Handle handle(dlopen(lib.c_str(), RTLD_NOW | RTLD_LOCAL));
-  if (!handle)
-    return fail("plugin.not_loadable", who + ": cannot be loaded as a shared library: " + dl_reason(lib));
+  if (!handle) {
+    std::string reason = dl_reason(lib);
+    if (reason.find("undefined symbol") != std::string::npos)
+      reason += " (an undefined symbol of blockflow or of the C++ standard library usually means the plugin was built "
+                "against another blockflow version or with another compiler or _GLIBCXX_USE_CXX11_ABI; rebuild it "
+                "against this blockflow)";
+    return fail("plugin.not_loadable", who + ": cannot be loaded as a shared library: " + reason);
+  }
   dlerror();
   void* sym = dlsym(handle.get(), BLOCKFLOW_PLUGIN_ENTRY_NAME);
   if (!sym)

@@ -156,6 +156,8 @@ std::unique_ptr<Block> Registry::create(const std::string& type, BlockConfig con
     }
   } catch (const std::exception& e) {
     diags.add("block.factory", block_pointer, who + ": could not be created: " + e.what());
+  } catch (...) {
+    diags.add("block.factory", block_pointer, who + ": could not be created: its constructor threw an exception that is not a std::exception");
   }
   return nullptr;
 }

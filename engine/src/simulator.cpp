@@ -50,6 +50,8 @@ class Simulator::Derivatives final : public OdeSystem {
   void derivatives(double t, const Eigen::VectorXd& x, Eigen::VectorXd& xdot) override {
     if (single_) {
       Context& c = s_.context_;
+      s_.current_block_ = only_.block;
+      s_.current_call_ = "derivatives";
       only_.block->derivatives(BlockContext(t, c.signals.data(), only_.packed, x.data(), c.xd.data(), c.work.data()),
                                Vector(xdot.data() + only_.packed[BlockLayout::kPackedX], only_.packed[BlockLayout::kPackedX + 1]));
       return;
@@ -67,9 +69,12 @@ class Simulator::Derivatives final : public OdeSystem {
     double* const work = s.context_.work.data();
     const double* const xs = x.data();
     double* const xdots = xdot.data();
-    for (const Call& c : s.stateful_calls_)
+    s.current_call_ = "derivatives";
+    for (const Call& c : s.stateful_calls_) {
+      s.current_block_ = c.block;
       c.block->derivatives(BlockContext(t, signals, c.packed, xs, xd, work),
                            Vector(xdots + c.packed[BlockLayout::kPackedX], c.packed[BlockLayout::kPackedX + 1]));
+    }
   }
 
   Simulator& s_;
@@ -196,7 +201,11 @@ void Simulator::compute_outputs(const std::vector<Call>& calls, double t, const 
   double* signals = context_.signals.data();
   const double* xd = context_.xd.data();
   double* work = context_.work.data();
-  for (const Call& c : calls) c.block->output(BlockContext(t, signals, c.packed, x, xd, work));
+  current_call_ = "output";
+  for (const Call& c : calls) {
+    current_block_ = c.block;
+    c.block->output(BlockContext(t, signals, c.packed, x, xd, work));
+  }
 }
 
 bool Simulator::due(int b) const {
@@ -209,6 +218,8 @@ bool Simulator::due(int b) const {
 // not finite.
 void Simulator::output_checked(const Call& c) {
   double* signals = context_.signals.data();
+  current_block_ = c.block;
+  current_call_ = "output";
   c.block->output(BlockContext(context_.t, signals, c.packed, context_.x.data(), context_.xd.data(), context_.work.data()));
   if (any_nonfinite(signals, c.outputs_begin, c.outputs_end)) report_nonfinite(c);
 }
@@ -253,11 +264,15 @@ long long Simulator::next_event_tick(long long from) const {
 void Simulator::initialize() {
   if (initialized_) return;
   initialized_ = true;
-  for (Observer* o : observers_) o->on_start(diagram_);
-  // Constant blocks, once, in sorted order.
-  for (std::size_t i = 0; i < order_calls_.size(); ++i)
-    if (order_rates_[i] == kRateConstant) output_checked(order_calls_[i]);
-  major_step();
+  try {
+    for (Observer* o : observers_) o->on_start(diagram_);
+    // Constant blocks, once, in sorted order.
+    for (std::size_t i = 0; i < order_calls_.size(); ++i)
+      if (order_rates_[i] == kRateConstant) output_checked(order_calls_[i]);
+    major_step();
+  } catch (...) {
+    rethrow_as_run_error();
+  }
 }
 
 void Simulator::major_step() {
@@ -279,17 +294,22 @@ void Simulator::major_step() {
   double* const xd = context_.xd.data();
   double* const work = context_.work.data();
   const auto output = [&](const Call& c) {  // 1. output, 2. no NaN or Inf goes further
+    current_block_ = c.block;
     c.block->output(BlockContext(t, signals, c.packed, x, xd, work));
     if (any_nonfinite(signals, c.outputs_begin, c.outputs_end)) report_nonfinite(c);
   };
   const auto update = [&](const Call& c) {  // 3. discrete update
     const int* at = c.packed + BlockLayout::kPackedXd;  // offset, size
+    current_block_ = c.block;
     c.block->update(BlockContext(t, signals, c.packed, x, xd, work), Vector(xd + at[0], at[1]));
   };
+  current_call_ = "output";
   if (!any_rate_hit_) {
     // Between hits (the solver's steps between control ticks): the precomputed lists.
     for (const Call& c : between_calls_) output(c);
+    current_call_ = "update";
     for (const Call& c : between_updates_) update(c);
+    current_block_ = nullptr;
     for (int i : between_recorders_) record(i);  // 4. observers
   } else {
     const std::size_t n = order_calls_.size();
@@ -298,8 +318,10 @@ void Simulator::major_step() {
       const int r = order_rates_[i];
       if (r >= 0 ? rate_hit_[r] != 0 : r != kRateConstant) output(order_calls_[i]);
     }
+    current_call_ = "update";
     for (int b : update_blocks_)
       if (due(b)) update(calls_[b]);
+    current_block_ = nullptr;
     const auto& recs = diagram_.recorders();
     for (std::size_t i = 0; i < recs.size(); ++i)
       if (due(recs[i].block)) record(static_cast<int>(i));
@@ -314,16 +336,50 @@ std::vector<std::pair<std::string, double>> Simulator::metrics() const {
     m.clear();
     const BlockLayout& L = diagram_.layout(b);
     // report_metrics only reads; BlockContext carries a writable signal pointer for output().
+    current_block_ = &diagram_.block(b);
+    current_call_ = "report_metrics";
+    try {
     diagram_.block(b).report_metrics(
         BlockContext(context_.t, const_cast<double*>(context_.signals.data()), L, context_.x.data(), context_.xd.data(),
                      const_cast<double*>(context_.work.data())),
         m);
+    } catch (...) {
+      rethrow_as_run_error();
+    }
+    current_block_ = nullptr;
     for (const auto& x : m) out.emplace_back(x.name.empty() ? diagram_.block(b).id() : diagram_.block(b).id() + "." + x.name, x.value);
   }
   return out;
 }
 
+void Simulator::rethrow_as_run_error() const {
+  const Block* const b = current_block_;
+  current_block_ = nullptr;
+  const std::string at = " at t = " + time_text(context_.t) + " s";
+  const std::string who = b ? "block '" + b->id() + "' (" + b->type() + ") failed in " + current_call_ + "()" + at + ": " : "";
+  const std::string stop = "; the run stops here (outputs up to the previous step are kept)";
+  try {
+    throw;
+  } catch (const RunError&) {
+    throw;
+  } catch (const std::exception& e) {
+    if (!b) throw RunError("run.failed", std::string("the run failed") + at + ": " + e.what());
+    throw RunError("run.block", who + e.what() + stop);
+  } catch (...) {
+    if (!b) throw RunError("run.failed", "the run failed" + at + ": an exception that is not a std::exception");
+    throw RunError("run.block", who + "it threw an exception that is not a std::exception" + stop);
+  }
+}
+
 void Simulator::advance_to(double t_stop) {
+  try {
+    advance(t_stop);
+  } catch (...) {
+    rethrow_as_run_error();
+  }
+}
+
+void Simulator::advance(double t_stop) {
   initialize();
   t_stop = std::min(t_stop, settings_.t_end);
   const double base = diagram_.base_period();
@@ -352,7 +408,9 @@ void Simulator::advance_to(double t_stop) {
         }
       }
     }
+    current_call_ = "next_time_event";
     for (int b : diagram_.time_event_blocks()) {
+      current_block_ = &diagram_.block(b);
       const double te = diagram_.block(b).next_time_event(context_.t);
       if (!(te > context_.t)) continue;
       const double slack = 1e-12 * std::max(1.0, std::fabs(te));
@@ -365,6 +423,7 @@ void Simulator::advance_to(double t_stop) {
     if (integrate) {
       reached = solver_->step(*derivatives_, context_.t, target, context_.x);
     }
+    current_block_ = nullptr;
     ++steps_;
     if (reached >= target) {
       context_.t = target;

@@ -269,6 +269,11 @@ TEST_F(Plugins, NamesWithoutASlashComeFromBlockflowPluginPath) {
     return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   };
   EXPECT_EQ(sh("env " + env + cli + " validate " + d, &out), 0) << out;
+  // A relative folder of the path is relative to the current folder, not to the diagram's.
+  const fs::path plugin_dir(BLOCKFLOW_TEST_PLUGIN_DIR);
+  EXPECT_EQ(sh("cd " + plugin_dir.parent_path().string() + " && env BLOCKFLOW_PLUGIN_PATH=" + plugin_dir.filename().string() +
+                   " " + cli + " validate " + d, &out),
+            0) << out;
   EXPECT_EQ(sh("env " + env + cli + " plugins libtestgood.so", &out), 0) << out;
   EXPECT_NE(out.find("testgood 2.5.1  " + lib("testgood")), std::string::npos) << out;
   // With no argument, `plugins` lists every .so of the path's folders.

@@ -15,8 +15,9 @@ blockflow_add_plugin(testfingerprint SOURCES wrong_abi.cpp)
 target_compile_definitions(testfingerprint PRIVATE WRONG_FINGERPRINT)
 blockflow_add_plugin(testdup SOURCES duplicate_type.cpp)
 blockflow_add_plugin(testthrow SOURCES throwing.cpp)
+blockflow_add_plugin(testfaulty SOURCES faulty.cpp)
 
-set(BLOCKFLOW_TEST_PLUGINS testgood testother testnoentry testwrongapi testwrongsize testfingerprint testdup testthrow
+set(BLOCKFLOW_TEST_PLUGINS testgood testother testnoentry testwrongapi testwrongsize testfingerprint testdup testthrow testfaulty
     PARENT_SCOPE)
-set_target_properties(testgood testother testnoentry testwrongapi testwrongsize testfingerprint testdup testthrow
+set_target_properties(testgood testother testnoentry testwrongapi testwrongsize testfingerprint testdup testthrow testfaulty
                       PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/lib)

@@ -204,6 +204,9 @@ int cmd_run(const Common& c, const std::string& out_opt, bool quiet, bool no_plo
   } catch (const std::exception& e) {
     error = std::string("error[run.failed] ") + e.what();
     code = kExitRun;
+  } catch (...) {
+    error = "error[run.failed] an exception that is not a std::exception";
+    code = kExitRun;
   }
   g_running = nullptr;
   std::signal(SIGINT, SIG_DFL);
@@ -224,8 +227,14 @@ int cmd_run(const Common& c, const std::string& out_opt, bool quiet, bool no_plo
       {"wall_s", wall_s},
       {"metrics", nlohmann::json::object()},
   };
-  for (const auto& [name, value] : sim->metrics())
-    summary["metrics"][name] = std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
+  try {
+    for (const auto& [name, value] : sim->metrics())
+      summary["metrics"][name] = std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
+  } catch (const bf::RunError& e) {  // a block's report_metrics() threw
+    if (error.empty()) error = e.format();
+    code = kExitRun;
+    summary["completed"] = false;
+  }
   nlohmann::json scopes = nlohmann::json::object();
   for (const auto& r : diagram->recorders()) scopes[r.id] = r.id + ".csv";
   summary["scopes"] = scopes;
@@ -541,6 +550,9 @@ int main(int argc, char** argv) {
     return kExitInvalid;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error[internal] %s\n", e.what());
+    return kExitRun;
+  } catch (...) {
+    std::fprintf(stderr, "error[internal] an exception that is not a std::exception\n");
     return kExitRun;
   }
   return kExitInvalid;

@@ -5,7 +5,8 @@
 //   a name with a '/'     is a path, relative to PluginRef::base (the diagram's folder for the
 //                         diagram's "plugins" list, the current folder for --plugin)
 //   a name without a '/'  is a file name, looked up in the folders of BLOCKFLOW_PLUGIN_PATH
-//                         (colon-separated; empty entries are skipped, never "the current folder")
+//                         (colon-separated; empty entries are skipped, never "the current folder";
+//                         a relative folder is relative to the current folder)
 //
 // Each library is opened with dlopen(RTLD_NOW | RTLD_LOCAL): every symbol is resolved at once,
 // so a missing one is a load error now rather than a crash later, and the plugin's symbols do

@@ -84,6 +84,7 @@ class Simulator {
     int outputs_begin, outputs_end;  // its outputs in the signal buffer (the builder lays them out contiguously)
   };
   void major_step();
+  void advance(double t_stop);  // advance_to's loop
   void compute_outputs(const std::vector<Call>& calls, double t, const double* x);
   void output_checked(const Call& c);  // output() at the current time, then the finiteness check
   void record(int recorder);
@@ -91,6 +92,10 @@ class Simulator {
   long long next_event_tick(long long from_tick) const;
   void report_nonfinite(const Call& c) const;  // throws when one of c's outputs is NaN or infinite
   void plan_skipped_work();
+  // Inside a catch: a RunError goes on as it is; anything else a block's code threw becomes
+  // RunError run.block naming the block, the call and the time (run.failed when no block's
+  // code was running).
+  [[noreturn]] void rethrow_as_run_error() const;
 
   const Diagram& diagram_;
   SimulationSettings settings_;
@@ -119,6 +124,10 @@ class Simulator {
   long long next_tick_ = 0, next_tick_from_ = -1;  // next_event_tick(next_tick_from_), cached
   long long steps_ = 0, major_steps_ = 0;
   bool initialized_ = false, stopped_ = false;
+  // The block whose code runs now and which of its calls (for rethrow_as_run_error); null
+  // while the engine's own code runs.
+  mutable const Block* current_block_ = nullptr;
+  mutable const char* current_call_ = "";
   std::atomic<bool> stop_requested_{false};
 };
 

@@ -1,0 +1,168 @@
+// A block's own code that throws (a bug in a plugin, a library call that fails) is reported as
+// an error naming the block and the call, never as a crash: while the diagram is built,
+// DiagramError block.factory / block.failed at the block's JSON pointer (exit 2); while time
+// runs, RunError run.block with the time (exit 3). Also for a throw of something that is not a
+// std::exception.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <string>
+
+#include "blockflow/diagram_builder.h"
+#include "blockflow/diagram_spec.h"
+#include "blockflow/plugin_loader.h"
+#include "support/test_util.h"
+
+namespace blockflow::testing {
+namespace {
+
+std::string faulty_library() { return (std::filesystem::path(BLOCKFLOW_TEST_PLUGIN_DIR) / "libtestfaulty.so").string(); }
+
+// The built-in blocks and the plugin's "faulty" type (tests/plugins/faulty.cpp): throws from
+// the call its `where` names, from t >= `from` on, a std::runtime_error or (plain) an int.
+const Registry& faulty_registry() {
+  static const Registry* const r = [] {
+    auto* reg = new Registry;
+    register_builtin_blocks(*reg);
+    Diagnostics diags;
+    PluginLoader loader(*reg, {});
+    EXPECT_TRUE(loader.load({faulty_library(), {}, "test", 0}, diags));
+    return reg;
+  }();
+  return *r;
+}
+
+std::string diagram(const std::string& where, bool plain, double from = 0.5) {
+  return R"({"blockflow": 1, "simulation": {"t_end": 1, "solver": "rk4", "max_step": 0.1},
+    "blocks": [{"id": "k", "type": "constant", "params": {"value": 1}},
+               {"id": "bad", "type": "faulty", "params": {"where": ")" +
+         where + R"(", "plain": )" + (plain ? "true" : "false") + R"(, "from": )" + std::to_string(from) + R"(}},
+               {"id": "s", "type": "scope", "params": {"period": 0.1}}],
+    "connections": [{"from": "k.y", "to": "bad.u"}, {"from": "bad.y", "to": "s.u1"}]})";
+}
+
+// Builds (and makes the Simulator, which asks initialize()); the error of a rejected build.
+std::vector<Diagnostic> build_error(const std::string& where, bool plain) {
+  const Registry& registry = faulty_registry();
+  try {
+    const auto d = build_diagram(parse_diagram(diagram(where, plain), "faulty.json"), registry);
+    SimulationSettings s;
+    s.t_end = 1.0;
+    Simulator sim(*d, s);
+  } catch (const DiagramError& e) {
+    return e.diagnostics();
+  }
+  ADD_FAILURE() << where << " did not fail the build";
+  return {};
+}
+
+TEST(BlockFailure, WhileBuildingItIsTheBlocksErrorAtItsPointer) {
+  for (bool plain : {false, true}) {
+    for (const char* where : {"constructor", "resolve_widths", "initialize"}) {
+      SCOPED_TRACE(std::string(where) + (plain ? " (int)" : " (std::runtime_error)"));
+      const auto diags = build_error(where, plain);
+      ASSERT_EQ(diags.size(), 1u);
+      EXPECT_EQ(diags[0].id, std::string(where) == "constructor" ? "block.factory" : "block.failed");
+      EXPECT_EQ(diags[0].pointer, "/blocks/1");
+      EXPECT_NE(diags[0].message.find("block 'bad' (faulty)"), std::string::npos) << diags[0].message;
+      const std::string detail = plain ? "not a std::exception" : "boom in " + std::string(where);
+      EXPECT_NE(diags[0].message.find(detail), std::string::npos) << diags[0].message;
+    }
+  }
+}
+
+TEST(BlockFailure, WhileRunningItIsRunBlockWithTheCallAndTheTime) {
+  const Registry& registry = faulty_registry();
+  for (bool plain : {false, true}) {
+    for (const char* where : {"output", "derivatives", "update"}) {
+      SCOPED_TRACE(std::string(where) + (plain ? " (int)" : " (std::runtime_error)"));
+      const auto d = build_diagram(parse_diagram(diagram(where, plain), "faulty.json"), registry);
+      SimulationSettings s;
+      s.t_end = 1.0;
+      s.max_step = 0.1;
+      Simulator sim(*d, s);
+      MemoryRecorder rec;
+      sim.add_observer(&rec);
+      try {
+        sim.run();
+        FAIL() << "no error";
+      } catch (const RunError& e) {
+        EXPECT_EQ(e.id(), "run.block");
+        const std::string m = e.what();
+        EXPECT_NE(m.find("block 'bad' (faulty) failed in " + std::string(where) + "()"), std::string::npos) << m;
+        EXPECT_NE(m.find(plain ? "not a std::exception" : "boom in " + std::string(where)), std::string::npos) << m;
+      }
+      // The steps before the failure are kept: rows at 0, 0.1, ..., 0.4 (t = 0.5's output()
+      // throws; a stage of the step from 0.4 reaches 0.5; update() throws at the 0.5 step).
+      EXPECT_EQ(rec.trace("s").t.size(), 5u);
+    }
+  }
+}
+
+TEST(BlockFailure, InReportMetricsItIsRunBlock) {
+  const Registry& registry = faulty_registry();
+  const auto d = build_diagram(parse_diagram(diagram("report_metrics", true), "faulty.json"), registry);
+  SimulationSettings s;
+  s.t_end = 1.0;
+  Simulator sim(*d, s);
+  sim.run();
+  try {
+    (void)sim.metrics();
+    FAIL() << "no error";
+  } catch (const RunError& e) {
+    EXPECT_EQ(e.id(), "run.block");
+    EXPECT_NE(std::string(e.what()).find("failed in report_metrics()"), std::string::npos) << e.what();
+  }
+}
+
+// A block whose code reads a parameter with another accessor than its schema's type gets a
+// ParamError naming the parameter (the builder puts it at /blocks/i/params/name), not the JSON
+// library's type_error text.
+TEST(BlockFailure, AParameterReadAsTheWrongTypeNamesTheParameter) {
+  const Params p(nlohmann::json{{"a", "text"}, {"v", {1, 2}}});
+  for (const auto& read : std::vector<std::function<void()>>{[&] { (void)p.number("a"); }, [&] { (void)p.boolean("a"); },
+                                                             [&] { (void)p.vector("a"); }, [&] { (void)p.string("v"); }}) {
+    try {
+      read();
+      ADD_FAILURE() << "no error";
+    } catch (const ParamError& e) {
+      EXPECT_EQ(e.id(), "param.type");
+      EXPECT_NE(std::string(e.what()).find("the block's code reads parameter '" + e.param() + "' as"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(p.vector("v"), Eigen::Vector2d(1, 2));
+}
+
+// The command line, with the plugin: exit 2 for a block that fails while built, 3 for one that
+// fails while running, with the finished rows committed and summary.json written — no abort.
+TEST(BlockFailure, TheCommandLineExitsTwoOrThreeAndKeepsTheRows) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "blockflow_block_failure";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  auto write = [&](const std::string& where) {
+    std::string text = diagram(where, true);
+    text.insert(text.find('{') + 1, R"("plugins": [")" + faulty_library() + R"("], )");
+    const auto p = dir / (where + ".json");
+    std::ofstream(p) << text;
+    return p.string();
+  };
+  std::string out;
+  EXPECT_EQ(run_cli("run " + write("constructor") + " --out " + (dir / "c").string(), &out), 2) << out;
+  EXPECT_NE(out.find("error[block.factory] /blocks/1"), std::string::npos) << out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "c"));
+  EXPECT_EQ(run_cli("validate " + write("initialize"), &out), 2) << out;
+  EXPECT_NE(out.find("error[block.failed] /blocks/1"), std::string::npos) << out;
+  EXPECT_EQ(run_cli("run " + write("output") + " --out " + (dir / "o").string(), &out), 3) << out;
+  EXPECT_NE(out.find("error[run.block] block 'bad' (faulty) failed in output() at t = 0.5 s"), std::string::npos) << out;
+  std::ifstream csv(dir / "o" / "s.csv");
+  int lines = 0;
+  for (std::string line; std::getline(csv, line);) ++lines;
+  EXPECT_EQ(lines, 1 + 5);  // the header and the rows at 0 ... 0.4
+  EXPECT_TRUE(std::filesystem::exists(dir / "o" / "summary.json"));
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace blockflow::testing
