@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -134,6 +136,15 @@ void load(Net& net, const Shape& shape, const std::string& reference, const std:
   if (file.empty()) throw ParamError(param, "expected \"file.json#/json/pointer\", got \"" + reference + "\"");
   std::filesystem::path path(file);
   if (path.is_relative() && !base_dir.empty()) path = base_dir / path;
+  // A regular file of a sane size only: a FIFO or a device would block or never end.
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw ParamError(param, "cannot read the weights file " + path.string() +
+                                (std::filesystem::exists(path, ec) ? ": it is not a regular file" : ": no such file"));
+  constexpr std::uintmax_t kMaxWeightsBytes = 256u << 20;
+  if (const auto size = std::filesystem::file_size(path, ec); !ec && size > kMaxWeightsBytes)
+    throw ParamError(param, "the weights file " + path.string() + " is " + std::to_string(size >> 20) +
+                                " MiB; at most " + std::to_string(kMaxWeightsBytes >> 20) + " MiB");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ParamError(param, "cannot read the weights file " + path.string());
   nlohmann::json doc;

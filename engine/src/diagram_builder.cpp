@@ -17,6 +17,7 @@ namespace {
 
 constexpr long long kMaxTotal = 100'000'000;         // all signals, all states
 constexpr long long kMaxBaseTicksPerPeriod = 10'000; // base = smallest period / q, q <= this
+constexpr double kMaxTicks = 9007199254740992.0;  // 2^53: tick counts and k * base stay exact
 constexpr double kTickTolerance = 1e-12;        // relative: a period or offset is n base ticks
 
 std::string port_list(const std::vector<Port>& ports) {
@@ -481,6 +482,17 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
         diags.throw_if_any();
       }
       d->base_period_ = base;
+      // Ticks are counted in 64-bit integers and their times are k * base: a period or offset
+      // of more than 2^53 base ticks (1e17 s next to 0.01 s) would overflow or lose exactness.
+      for (int b = 0; b < nb; ++b) {
+        const SampleTime& st = blocks[b]->sample_time();
+        if (st.is_discrete() && !(st.period / base <= kMaxTicks && st.offset / base <= kMaxTicks))
+          diags.add("sample_time.invalid", block_ptr(b),
+                    who(b) + " has sample period " + format_number(st.period) + " s, " + format_number(st.period / base) +
+                        " base ticks of " + format_number(base) + " s; at most " + format_number(kMaxTicks) +
+                        " ticks (use a shorter period, or a longer smallest period elsewhere)");
+      }
+      diags.throw_if_any();
     }
     d->block_rate_.assign(nb, kRateContinuous);
     for (int b = 0; b < nb; ++b) {

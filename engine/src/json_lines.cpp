@@ -3,6 +3,8 @@
 #include <set>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 namespace blockflow::detail {
 
 std::string escape_pointer_token(const std::string& token) {
@@ -39,11 +41,23 @@ JsonLines::JsonLines(const std::string& text, int max_depth) {
     if (c == '\n') { ++line; continue; }
     if (c == ' ' || c == '\t' || c == '\r') continue;
     if (c == '"') {
+      const std::size_t begin = i;
+      bool escaped = false;
       std::string s;
       for (++i; i < n && text[i] != '"'; ++i) {
-        if (text[i] == '\\' && i + 1 < n) ++i;
+        if (text[i] == '\\' && i + 1 < n) {
+          ++i;
+          escaped = true;
+        }
         if (text[i] == '\n') ++line;
         s += text[i];
+      }
+      // A key written with escapes ("\u0062lockflow") is the key it decodes to, for the
+      // duplicate check and the pointers; a bad escape is left to the parser to report.
+      if (escaped && i < n) {
+        const auto decoded = nlohmann::json::parse(text.begin() + static_cast<std::ptrdiff_t>(begin),
+                                                   text.begin() + static_cast<std::ptrdiff_t>(i) + 1, nullptr, false);
+        if (decoded.is_string()) s = decoded.get<std::string>();
       }
       if (!stack.empty() && stack.back().object && stack.back().expect_key) {
         if (!stack.back().keys.insert(s).second) {

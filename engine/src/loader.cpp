@@ -102,6 +102,16 @@ class Loader {
                  lines_.depth_line());
       diags_.throw_if_any();
     }
+    // The JSON parser stops at a NUL byte as at the end of the text: a file with a diagram, a
+    // NUL and anything after it would pass. A diagram is text; a NUL is never in one.
+    if (const auto nul = text_.find('\0'); nul != std::string::npos) {
+      int line = 1;
+      for (std::size_t i = 0; i < nul; ++i)
+        if (text_[i] == '\n') ++line;
+      diags_.add("json.parse", "", source_ + " is not valid JSON: a NUL byte (\\x00) at byte " + std::to_string(nul + 1) +
+                                      "; a diagram is text", line);
+      diags_.throw_if_any();
+    }
     try {
       doc = json::parse(text_);
     } catch (const json::out_of_range& e) {
@@ -456,8 +466,9 @@ class Loader {
         for (auto& b : doc["blocks"])
           if (b.is_object() && b.contains("id") && b["id"] == id) target = &b;
       if (!target && id == "simulation") {
-        if (!doc.contains("simulation") || !doc["simulation"].is_object()) doc["simulation"] = json::object();
-        doc["simulation"][name] = o.value;
+        // A "simulation" that is not an object stays as it is, to be reported (diagram.type).
+        if (!doc.contains("simulation")) doc["simulation"] = json::object();
+        if (doc["simulation"].is_object()) doc["simulation"][name] = o.value;
         continue;
       }
       if (!target) {
@@ -468,8 +479,14 @@ class Loader {
       (*target)["params"][name] = o.value;
     }
     if (options.t_end) {
-      if (!doc.contains("simulation") || !doc["simulation"].is_object()) doc["simulation"] = json::object();
-      doc["simulation"]["t_end"] = *options.t_end;
+      if (!std::isfinite(*options.t_end)) {
+        std::ostringstream os;
+        os << *options.t_end;
+        diags_.add("sim.value", "/simulation/t_end", "--t-end must be a finite number > 0, got " + os.str());
+        return;
+      }
+      if (!doc.contains("simulation")) doc["simulation"] = json::object();
+      if (doc["simulation"].is_object()) doc["simulation"]["t_end"] = *options.t_end;
     }
   }
 
@@ -488,10 +505,17 @@ Override Override::parse(const std::string& text) {
   Override o;
   o.target = text.substr(0, eq);
   const std::string value = text.substr(eq + 1);
+  // The file's limits hold for a value given on the command line too: nesting is checked
+  // before the value is parsed (a value 20 000 levels deep would exhaust the stack).
+  if (const int depth = detail::JsonLines(value, 0).depth(); depth > kMaxDepth)
+    throw DiagramError("json.too_deep", "--set", o.target + ": the value nests arrays and objects " + std::to_string(depth) +
+                                                " levels deep; values are limited to " + std::to_string(kMaxDepth));
   try {
     o.value = nlohmann::json::parse(value);
   } catch (const nlohmann::json::parse_error&) {
     o.value = value;  // not JSON: a string
+  } catch (const nlohmann::json::out_of_range&) {
+    throw DiagramError("cli.set", "--set", o.target + ": " + value + " is a number too large for a double");
   }
   return o;
 }
@@ -502,8 +526,13 @@ DiagramSpec parse_diagram(const std::string& text, const std::string& source_nam
 
 DiagramSpec load_diagram_file(const std::filesystem::path& path, const LoadOptions& options) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    if (std::filesystem::is_directory(path, ec))
+      throw DiagramError("file.read", "", path.string() + ": is a folder; expected a diagram file");
+    if (std::filesystem::exists(path, ec))
+      throw DiagramError("file.read", "", path.string() + ": is not a regular file; expected a diagram file");
     throw DiagramError("file.not_found", "", path.string() + ": no such file");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw DiagramError("file.read", "", path.string() + ": cannot be read");
   const auto size = std::filesystem::file_size(path, ec);

@@ -88,6 +88,12 @@ Simulator::Simulator(const Diagram& diagram, SimulationSettings settings)
     throw DiagramError("sim.value", "/simulation/t_end", "t_end must be a finite number > 0");
   if (settings_.max_step <= 0.0) settings_.max_step = settings_.t_end / (settings_.solver == "dopri45" ? 50.0 : 1000.0);
   if (settings_.min_step <= 0.0) settings_.min_step = 1e-12 * std::max(1.0, settings_.t_end);
+  // Step counts are 64-bit integers and step times t0 + k h must stay exact: at most 1e15
+  // steps of max_step (a run of that many would take weeks anyway).
+  if (!(settings_.t_end / settings_.max_step <= 1e15))
+    throw DiagramError("sim.value", "/simulation/max_step",
+                       "max_step " + time_text(settings_.max_step) + " s makes t_end / max_step = " +
+                           time_text(settings_.t_end / settings_.max_step) + " steps; at most 1e15");
   solver_ = make_solver(settings_);
   solver_->resize(diagram_.continuous_state_size());
   derivatives_ = std::make_unique<Derivatives>(*this);

@@ -1,0 +1,87 @@
+// Values given on the command line are held to the same rules as the file's: exit 2 and a
+// message naming what is wrong, never a crash (the probes of tests/bad cover the files).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "support/test_util.h"
+
+namespace blockflow::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+class CliInput : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("blockflow_cli_input_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p.string();
+  }
+  std::string lag() {
+    return write("lag.json", R"({"blockflow": 1, "parameters": {"K": 2},
+      "simulation": {"t_end": 1},
+      "blocks": [{"id": "u", "type": "constant", "params": {"value": "$K"}},
+                 {"id": "y", "type": "integrator", "params": {"initial": 0}},
+                 {"id": "log", "type": "scope"}],
+      "connections": [{"from": "u.y", "to": "y.u"}, {"from": "y.y", "to": "log.u1"}]})");
+  }
+  fs::path dir_;
+};
+
+// 20 000 nested arrays segfaulted (the stack) before the depth was checked; the limit is the
+// file's, 100 levels.
+TEST_F(CliInput, ADeeplyNestedSetValueIsRefused) {
+  const std::string deep = std::string(20000, '[') + std::string(20000, ']');
+  std::string out;
+  EXPECT_EQ(run_cli("validate " + lag() + " --set 'y.initial=" + deep + "'", &out), 2) << out.substr(0, 400);
+  EXPECT_NE(out.find("error[json.too_deep]"), std::string::npos) << out.substr(0, 400);
+  EXPECT_NE(out.find("20000 levels deep"), std::string::npos) << out.substr(0, 400);
+  EXPECT_EQ(run_cli("validate " + lag() + " --set 'y.initial=" + std::string(100, '[') + std::string(100, ']') + "'", &out), 2);
+  EXPECT_EQ(out.find("json.too_deep"), std::string::npos) << out;  // 100 is allowed (and then the wrong type)
+}
+
+TEST_F(CliInput, ANumberTooLargeForADoubleIsRefused) {
+  std::string out;
+  EXPECT_EQ(run_cli("validate " + lag() + " --set K=1e400", &out), 2) << out;
+  EXPECT_NE(out.find("error[cli.set] --set: K: 1e400 is a number too large for a double"), std::string::npos) << out;
+}
+
+TEST_F(CliInput, ABadTEndSaysWhatWasGiven) {
+  for (const char* v : {"nan", "inf"}) {
+    std::string out;
+    EXPECT_EQ(run_cli("validate " + lag() + " --t-end " + v, &out), 2) << out;
+    EXPECT_NE(out.find("error[sim.value] /simulation/t_end: --t-end must be a finite number > 0, got " + std::string(v)),
+              std::string::npos)
+        << out;
+  }
+}
+
+// An override of a simulation setting does not replace a "simulation" that is not an object.
+TEST_F(CliInput, AnOverrideDoesNotHideABrokenSimulation) {
+  const std::string d = write("broken.json", R"({"blockflow": 1, "simulation": [5],
+      "blocks": [{"id": "u", "type": "constant"}, {"id": "log", "type": "scope"}],
+      "connections": [{"from": "u.y", "to": "log.u1"}]})");
+  for (const char* extra : {"--t-end 5", "--set simulation.t_end=5"}) {
+    std::string out;
+    EXPECT_EQ(run_cli("validate " + d + " " + extra, &out), 2) << extra << ": " << out;
+    EXPECT_NE(out.find("error[diagram.type] /simulation"), std::string::npos) << extra << ": " << out;
+  }
+}
+
+TEST_F(CliInput, AFolderGivenAsTheDiagramIsNamedSo) {
+  std::string out;
+  EXPECT_EQ(run_cli("validate " + dir_.string(), &out), 2) << out;
+  EXPECT_NE(out.find("error[file.read] (diagram): " + dir_.string() + ": is a folder; expected a diagram file"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace blockflow::testing
