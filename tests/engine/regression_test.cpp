@@ -204,8 +204,30 @@ TEST_F(RegressionCli, UpdateSaysWhatChanged) {
   ASSERT_EQ(run_cli("test --update " + diagram(), &out), 0) << out;
   EXPECT_NE(out.find("updated " + (dir_ / "expected" / "lag" / "log.csv").string()), std::string::npos) << out;
   EXPECT_NE(out.find("log.y: 79 of 100 samples changed"), std::string::npos) << out;
+  EXPECT_NE(out.find("blockflow test: 1 diagram, 1 updated, 0 unchanged, 0 failed"), std::string::npos) << out;
+  const auto written = fs::last_write_time(dir_ / "expected" / "lag" / "log.csv");
   ASSERT_EQ(run_cli("test --update " + diagram(), &out), 0);
-  EXPECT_NE(out.find("unchanged"), std::string::npos) << out;
+  EXPECT_NE(out.find("UNCHANGED " + diagram()), std::string::npos) << out;
+  EXPECT_NE(out.find("blockflow test: 1 diagram, 0 updated, 1 unchanged, 0 failed"), std::string::npos) << out;
+  EXPECT_EQ(fs::last_write_time(dir_ / "expected" / "lag" / "log.csv"), written);  // not rewritten
+}
+
+// `expect` is a requirement written by hand: --update does not bless a run that misses it.
+TEST_F(RegressionCli, UpdateDoesNotBlessARunThatMissesAnExpectation) {
+  ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
+  const std::string golden = (dir_ / "expected" / "lag" / "log.csv").string();
+  std::ifstream before_in(golden);
+  const std::string before((std::istreambuf_iterator<char>(before_in)), std::istreambuf_iterator<char>());
+  std::string s = changed();
+  s.insert(s.find("\"simulation\""), "\"expect\": {\"metrics.nope\": {\"max\": 1}},\n  ");
+  write(s);
+  std::string out;
+  EXPECT_EQ(run_cli("test --update " + diagram(), &out), 1) << out;
+  EXPECT_NE(out.find("FAIL " + diagram() + " (not updated: an expectation is not met)"), std::string::npos) << out;
+  EXPECT_NE(out.find("expect metrics.nope: the diagram reports no such metric"), std::string::npos) << out;
+  std::ifstream after_in(golden);
+  const std::string after((std::istreambuf_iterator<char>(after_in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(after, before);
 }
 
 TEST_F(RegressionCli, MissingGoldenAndFailedExpectation) {

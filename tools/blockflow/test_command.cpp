@@ -21,8 +21,32 @@ namespace {
 
 struct Outcome {
   bool ok = false;
-  std::string text;  // what to print for this diagram
+  bool changed = false;  // --update: a golden was created, rewritten or removed
+  std::string text;      // what to print for this diagram
 };
+
+// The diagram's `expect` bounds on its metrics; each one missed adds a line to `body`.
+bool check_expectations(const TestConfig& config, const std::vector<std::pair<std::string, double>>& metrics,
+                        std::string& body) {
+  bool ok = true;
+  for (const auto& x : config.expectations) {
+    const std::string id = x.key.substr(std::string("metrics.").size());
+    auto it = std::find_if(metrics.begin(), metrics.end(), [&](const auto& m) { return m.first == id; });
+    if (it == metrics.end()) {
+      body += "  expect " + x.key + ": the diagram reports no such metric\n";
+      ok = false;
+      continue;
+    }
+    const double v = it->second;
+    const bool pass = std::isfinite(v) && (!x.min || v >= *x.min) && (!x.max || v <= *x.max);
+    if (!pass) {
+      ok = false;
+      body += "  expect " + x.key + " = " + (std::isfinite(v) ? format_double(v) : std::string("null")) + ", outside [" +
+              (x.min ? format_double(*x.min) : "-inf") + ", " + (x.max ? format_double(*x.max) : "inf") + "]\n";
+    }
+  }
+  return ok;
+}
 
 // Diagram files under the given paths: files as given, folders searched recursively for
 // *.json, skipping golden folders named "expected" and run output folders (with a summary.json).
@@ -78,6 +102,12 @@ Outcome test_one(const fs::path& file, bool update) {
     bool ok = true;
     long long signals = 0, samples = 0;
     if (update) {
+      // The goldens bless this run's traces; the `expect` bounds are requirements written by
+      // hand, so a run that misses one is not blessed: nothing is written, the diagram fails.
+      if (!check_expectations(config, sim.metrics(), body)) {
+        o.text = "FAIL " + label + " (not updated: an expectation is not met)\n" + body;
+        return o;
+      }
       std::vector<std::string> kept;
       for (const auto& trace : rec.traces()) {
         const fs::path golden = config.golden_dir / (trace.id + ".csv");
@@ -105,7 +135,8 @@ Outcome test_one(const fs::path& file, bool update) {
             what = "rewritten (the old file could not be read)";
           }
         }
-        write_csv_table(golden, actual);
+        if (what != "unchanged") write_csv_table(golden, actual);
+        o.changed = o.changed || what != "unchanged";
         kept.push_back(golden.filename().string());
         body = "  " + what + " " + golden.string() + " (" + std::to_string(actual.t.size()) + " rows)\n" + body;
       }
@@ -114,10 +145,11 @@ Outcome test_one(const fs::path& file, bool update) {
         for (const auto& e : fs::directory_iterator(config.golden_dir, ec))
           if (e.path().extension() == ".csv" && std::find(kept.begin(), kept.end(), e.path().filename().string()) == kept.end()) {
             fs::remove(e.path(), ec);
+            o.changed = true;
             body += "  removed " + e.path().string() + " (no scope of that name any more)\n";
           }
       o.ok = true;
-      o.text = "UPDATED " + label + "\n" + body;
+      o.text = (o.changed ? "UPDATED " : "UNCHANGED ") + label + "\n" + body;
       return o;
     }
     for (const auto& trace : rec.traces()) {
@@ -154,23 +186,7 @@ Outcome test_one(const fs::path& file, bool update) {
         ok = false;
       }
     }
-    const auto metrics = sim.metrics();
-    for (const auto& x : config.expectations) {
-      const std::string id = x.key.substr(std::string("metrics.").size());
-      auto it = std::find_if(metrics.begin(), metrics.end(), [&](const auto& m) { return m.first == id; });
-      if (it == metrics.end()) {
-        body += "  expect " + x.key + ": the diagram reports no such metric\n";
-        ok = false;
-        continue;
-      }
-      const double v = it->second;
-      const bool pass = std::isfinite(v) && (!x.min || v >= *x.min) && (!x.max || v <= *x.max);
-      if (!pass) {
-        ok = false;
-        body += "  expect " + x.key + " = " + format_double(v) + ", outside [" + (x.min ? format_double(*x.min) : "-inf") + ", " +
-                (x.max ? format_double(*x.max) : "inf") + "]\n";
-      }
-    }
+    if (!check_expectations(config, sim.metrics(), body)) ok = false;
     o.ok = ok;
     o.text = (ok ? "PASS " : "FAIL ") + label + " (" + std::to_string(rec.traces().size()) + " scopes, " +
              std::to_string(signals) + " signals, " + std::to_string(samples) + " samples" +
@@ -218,13 +234,18 @@ int run_test_command(const TestOptions& options) {
   for (int k = 1; k < n; ++k) pool.emplace_back(worker);
   worker();
   for (auto& t : pool) t.join();
-  std::size_t failed = 0;
+  std::size_t failed = 0, changed = 0;
   for (const auto& o : outcomes) {
     if (!o.ok) ++failed;
+    if (o.changed) ++changed;
     if (!o.ok || !options.quiet) std::fputs(o.text.c_str(), stdout);
   }
-  std::printf("blockflow test: %zu diagram%s, %zu %s, %zu failed\n", files.size(), files.size() == 1 ? "" : "s",
-              files.size() - failed, options.update ? "updated" : "passed", failed);
+  if (options.update)
+    std::printf("blockflow test: %zu diagram%s, %zu updated, %zu unchanged, %zu failed\n", files.size(),
+                files.size() == 1 ? "" : "s", changed, files.size() - failed - changed, failed);
+  else
+    std::printf("blockflow test: %zu diagram%s, %zu passed, %zu failed\n", files.size(), files.size() == 1 ? "" : "s",
+                files.size() - failed, failed);
   return failed ? 1 : 0;
 }
 
