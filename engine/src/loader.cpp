@@ -183,8 +183,13 @@ class Loader {
       else spec.name = n.get<std::string>();
     }
     if (spec.name.empty()) {
+      // The file's stem, made a valid name: every other character becomes '_' ("my lag.json"
+      // runs into out/my_lag/).
       std::string stem = std::filesystem::path(source_).stem().string();
-      spec.name = stem.empty() ? "diagram" : stem;
+      for (char& c : stem)
+        if (!(is_alpha(c) || is_digit(c) || c == '.' || c == '-')) c = '_';
+      if (stem.size() > 128) stem.resize(128);
+      spec.name = is_safe_name(stem) ? stem : "diagram";
     }
     if (doc.contains("description")) {
       if (!doc["description"].is_string()) add("diagram.type", "/description", "expected a string, got " + type_name(doc["description"]));
@@ -346,6 +351,21 @@ class Loader {
     }
   }
 
+  // A diagram parameter's value as used: "$$..." strings in it are the literal "$..." (as
+  // anywhere else in the file; a parameter cannot refer to another).
+  static json literal(const json& v) {
+    if (v.is_string()) {
+      const std::string& s = v.get_ref<const std::string&>();
+      return s.size() > 1 && s[0] == '$' && s[1] == '$' ? json(s.substr(1)) : v;
+    }
+    if (v.is_array()) {
+      json out = json::array();
+      for (const auto& x : v) out.push_back(literal(x));
+      return out;
+    }
+    return v;
+  }
+
   // Replaces every "$name" string by the diagram parameter; "$$..." is a literal "$...".
   json resolve(const json& v, const std::string& ptr, const json& params) {
     if (v.is_string()) {
@@ -353,7 +373,7 @@ class Loader {
       if (s.size() > 1 && s[0] == '$' && s[1] == '$') return s.substr(1);
       if (is_reference(s)) {
         const std::string name = s.substr(1);
-        if (params.is_object() && params.contains(name)) return params[name];
+        if (params.is_object() && params.contains(name)) return literal(params[name]);
         std::vector<std::string> known;
         if (params.is_object())
           for (const auto& [k, x] : params.items()) known.push_back(k);
