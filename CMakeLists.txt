@@ -94,6 +94,8 @@ install(DIRECTORY engine/include/blockflow DESTINATION ${CMAKE_INSTALL_INCLUDEDI
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/include/blockflow/version.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/blockflow)
 install(EXPORT blockflowTargets NAMESPACE blockflow:: DESTINATION ${BLOCKFLOW_CMAKE_DIR})
+# The larger plugin example of docs/plugins.md, for users of an installed blockflow without the sources.
+install(DIRECTORY examples/plugin DESTINATION ${CMAKE_INSTALL_DATADIR}/blockflow/examples PATTERN build EXCLUDE PATTERN out EXCLUDE)
 configure_package_config_file(cmake/blockflowConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/blockflowConfig.cmake
   INSTALL_DESTINATION ${BLOCKFLOW_CMAKE_DIR} PATH_VARS CMAKE_INSTALL_BINDIR)

@@ -15,15 +15,17 @@ export HOME="$work"
 prefix="$HOME/opt/blockflow"
 "$cmake" --install "$build" --prefix "$prefix" >"$work/install.log" 2>&1 || { cat "$work/install.log"; fail "install"; }
 for f in bin/blockflow include/blockflow/plugin_api.h include/blockflow/version.h \
-         lib/cmake/blockflow/blockflowConfig.cmake lib/cmake/blockflow/blockflowConfigVersion.cmake; do
+         lib/cmake/blockflow/blockflowConfig.cmake lib/cmake/blockflow/blockflowConfigVersion.cmake \
+         share/blockflow/examples/plugin/CMakeLists.txt share/blockflow/examples/plugin/wheel.json; do
   [ -e "$prefix/$f" ] || fail "not installed: $f"
 done
 # The installed CLI must use the installed libblockflow (RPATH), not the build tree's.
 ldd "$prefix/bin/blockflow" | grep -q "libblockflow[^ ]* => $prefix/" ||
   { ldd "$prefix/bin/blockflow"; fail "installed blockflow does not load the libblockflow under $prefix"; }
 
-# A copy of the example, so that its build/ lands where its diagram says ("build/libmechanics.so").
-cp -R "$src/examples/plugin" "$work/example"
+# A copy of the installed example (as a user without the sources has it), so that its build/
+# lands where its diagram says ("build/libmechanics.so").
+cp -R "$prefix/share/blockflow/examples/plugin" "$work/example"
 rm -rf "$work/example/build"
 "$cmake" -S "$work/example" -B "$work/example/build" -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_PREFIX_PATH="$prefix" >"$work/configure.log" 2>&1 || { cat "$work/configure.log"; fail "configure example"; }

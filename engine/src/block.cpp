@@ -22,7 +22,21 @@ void Block::initial_outputs(const BlockContext&) const {}
 
 double Block::next_time_event(double) const { return std::numeric_limits<double>::infinity(); }
 
+namespace {
+// Port names are written in connections as "block.port": identifiers.
+void check_port_name(const std::string& name, const char* kind) {
+  const auto alpha = [](char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '_'; };
+  const bool ok = !name.empty() && name.size() <= 128 && alpha(name[0]) &&
+                  std::all_of(name.begin(), name.end(), [&](char c) { return alpha(c) || (c >= '0' && c <= '9'); });
+  if (!ok)
+    throw BlockError(std::string("the block type declares ") + kind + " \"" + name +
+                         "\", which is not an identifier (letters, digits and '_'): connections could not name it",
+                     "block.failed");
+}
+}  // namespace
+
 int Block::add_input(std::string name, int width) {
+  check_port_name(name, "input");
   if (num_inputs() >= kMaxPortsPerBlock)
     throw BlockError("a block may have at most " + std::to_string(kMaxPortsPerBlock) + " inputs", "block.too_many_ports");
   d_->inputs.push_back({std::move(name), width});
@@ -30,6 +44,7 @@ int Block::add_input(std::string name, int width) {
 }
 
 int Block::add_output(std::string name, int width) {
+  check_port_name(name, "output");
   if (num_outputs() >= kMaxPortsPerBlock)
     throw BlockError("a block may have at most " + std::to_string(kMaxPortsPerBlock) + " outputs", "block.too_many_ports");
   d_->outputs.push_back({std::move(name), width});

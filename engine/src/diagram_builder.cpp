@@ -9,6 +9,7 @@
 #include <numeric>
 #include <queue>
 #include <set>
+#include <string_view>
 #include <unordered_map>
 
 namespace blockflow {
@@ -81,6 +82,19 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
   auto who = [&](int b) { return "block '" + blocks[b]->id() + "' (" + blocks[b]->type() + ")"; };
   auto block_ptr = [&](int b) { return pointers[b]; };
   d->block_pointers_ = pointers;
+  // Two ports of one kind with one name could not be told apart in a connection.
+  for (int b = 0; b < nb; ++b) {
+    for (const auto* ports : {&blocks[b]->inputs(), &blocks[b]->outputs()}) {
+      std::vector<std::string_view> names;
+      for (const auto& p : *ports) names.push_back(p.name);
+      std::sort(names.begin(), names.end());
+      const auto twice = std::adjacent_find(names.begin(), names.end());
+      if (twice != names.end())
+        diags.add("block.failed", block_ptr(b),
+                  who(b) + ": the block type declares two " + (ports == &blocks[b]->inputs() ? "inputs" : "outputs") +
+                      " named '" + std::string(*twice) + "'; port names must be distinct");
+    }
+  }
 
   // ---- connections ----
   std::set<std::string> partly_wired;  // blocks with a skipped connection: no "unconnected" claims

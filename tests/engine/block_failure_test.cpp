@@ -135,6 +135,55 @@ TEST(BlockFailure, AParameterReadAsTheWrongTypeNamesTheParameter) {
   EXPECT_EQ(p.vector("v"), Eigen::Vector2d(1, 2));
 }
 
+// Names a diagram must be able to write: type and parameter names and port names are
+// identifiers, and a block's ports of one kind have distinct names.
+class Ports : public Block {
+ public:
+  Ports(std::string a, std::string b) {
+    add_output(std::move(a), 1);
+    add_output(std::move(b), 1);
+  }
+  void output(const BlockContext&) const override {}
+};
+
+TEST(BlockFailure, NamesThatADiagramCouldNotWriteAreRefused) {
+  Registry r;
+  for (const char* bad : {"has space", "dot.ted", "1st", ""}) {
+    BlockTypeInfo info;
+    info.type = bad;
+    info.factory = [](const BlockConfig&) { return std::unique_ptr<Block>(); };
+    try {
+      r.add(info);
+      ADD_FAILURE() << "type \"" << bad << "\" accepted";
+    } catch (const DiagramError& e) {
+      EXPECT_TRUE(e.has("registry.invalid")) << e.what();
+    }
+  }
+  BlockTypeInfo info;
+  info.type = "fine";
+  info.factory = [](const BlockConfig&) { return std::unique_ptr<Block>(); };
+  info.params = {param("a.b", ParamType::Number)};
+  EXPECT_THROW(r.add(info), DiagramError);
+
+  try {
+    Ports p("y.z", "w");
+    ADD_FAILURE() << "port \"y.z\" accepted";
+  } catch (const BlockError& e) {
+    EXPECT_EQ(e.id(), "block.failed");
+  }
+  DiagramBuilder b;
+  b.add_block("twice", std::make_unique<Ports>("y", "y"), "/blocks/0");
+  try {
+    b.build();
+    ADD_FAILURE() << "two outputs named y accepted";
+  } catch (const DiagramError& e) {
+    ASSERT_EQ(e.diagnostics().size(), 1u);
+    EXPECT_EQ(e.diagnostics()[0].id, "block.failed");
+    EXPECT_EQ(e.diagnostics()[0].pointer, "/blocks/0");
+    EXPECT_NE(e.diagnostics()[0].message.find("two outputs named 'y'"), std::string::npos) << e.what();
+  }
+}
+
 // The command line, with the plugin: exit 2 for a block that fails while built, 3 for one that
 // fails while running, with the finished rows committed and summary.json written — no abort.
 TEST(BlockFailure, TheCommandLineExitsTwoOrThreeAndKeepsTheRows) {

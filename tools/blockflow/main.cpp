@@ -113,6 +113,9 @@ std::unique_ptr<bf::Diagram> load_and_build(const Common& c, Blocks& b, bf::Diag
   }
   if (diagram) bf::cli::collect_plots(*diagram, spec, all);  // two scopes' plots writing one file
   all.throw_if_any();
+  for (int i = 0; i < diagram->num_blocks(); ++i)  // what each block's sample time resolved to (-v)
+    spdlog::debug("block {} ({}): {}", diagram->block(i).id(), diagram->block(i).type(),
+                  diagram->block(i).sample_time().describe());
   return diagram;
 }
 
