@@ -49,17 +49,22 @@ void register_backlash(Registry& registry) {
   info.category = "nonlinear";
   info.doc =
       "Gear backlash, the play operator: with up = m (u - CR) and dn = m (u - CL), y = up when up > y_prev (engaged moving up, mode +1), y = dn when dn < y_prev (engaged "
-      "moving down, mode -1), otherwise y holds y_prev (dead band, mode 0). The memory y_prev is updated after "
-      "every accepted solver step, so the result does not depend on the control period. With m = 1 it equals "
-      "Simulink's and Xcos's Backlash block with dead-band width CR - CL centred at (CR + CL)/2 and initial "
-      "output `initial`. Baruch et al. (2005), eqs. 17-18, as corrected in SPEC S2.";
+      "moving down, mode -1), otherwise y holds y_prev (dead band, mode 0). `mode` says how y moved over the "
+      "last solver step, not whether the teeth touch: a gear at rest against an edge reports 0. The memory y_prev "
+      "is updated after every accepted solver step (major step), as Simulink's and Xcos's are: the result does "
+      "not depend on the control period but does depend on the solver's step, since a reversal of u between "
+      "two steps is cut short (by about u''·h²/8; with dopri45 set max_step, which nothing else bounds). At "
+      "t = 0, y_prev = `initial`, so y(0) = `initial` only when u(0) keeps it in the dead band (u(0) = 1 with "
+      "the defaults gives y(0) = 0.5). With m = 1 it equals Simulink's Backlash block (deadband width CR - CL, "
+      "initial output `initial`) fed u - (CR + CL)/2, which is u itself for a band centred at 0. "
+      "Baruch et al. (2005), eqs. 17-18, as corrected in SPEC S2.";
   info.inputs = {{"u", "1", "driving angle (motor side)"}};
   info.outputs = {{"y", "1", "driven angle (load side)"}, {"mode", "1", "+1 engaged up, -1 engaged down, 0 in the dead band"}};
   info.params = {
       param("m", ParamType::Number).def(1).positive().doc("slope of the engaged branches (gear ratio at the output)"),
       param("CR", ParamType::Number).def(0.5).doc("right edge of the dead band, in the units of u"),
       param("CL", ParamType::Number).def(-0.5).doc("left edge of the dead band, < CR"),
-      param("initial", ParamType::Number).def(0).doc("output at t = 0"),
+      param("initial", ParamType::Number).def(0).doc("y_prev at t = 0: the output at t = 0 when u(0) is in the dead band around it"),
   };
   info.factory = make_factory<Backlash>();
   registry.add(std::move(info));

@@ -59,7 +59,10 @@ void register_dc_motor(Registry& registry) {
       "J_eq dw/dt = Ki i - Bm w - lambda^2 TL s, dtheta/dt = w, with J_eq = Jm + lambda^2 JL |s|. States "
       "[current, omega, theta] start at 0; the outputs are states, so the motor breaks algebraic loops. With the "
       "defaults (JL = TL = 0) it is linear and has only the voltage input; with JL or TL set it also reads the "
-      "gear's engagement s (+1 engaged moving up, -1 down, 0 in the dead band: a backlash block's mode output). Baruch et al. (2005), eqs. 15-16, as corrected in SPEC S1.";
+      "gear's engagement s (+1 engaged moving up, -1 down, 0 in the dead band: a backlash block's mode output). "
+      "The engine does not locate the instants at which s switches (no zero-crossing detection): s is held over "
+      "each solver step, so with JL or TL set the results converge to first order in max_step only, and a motor "
+      "stalled against a load torque may chatter between modes. Baruch et al. (2005), eqs. 15-16, as corrected in SPEC S1.";
   info.inputs = {{"voltage", "1", "armature voltage e_a (V)"},
                  {"engagement", "1", "only when JL or TL is set: s in {-1, 0, +1}"}};
   info.outputs = {{"theta", "1", "rotor angle (rad)"}, {"omega", "1", "rotor speed (rad/s)"}, {"current", "1", "armature current (A)"}};
