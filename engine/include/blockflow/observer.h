@@ -42,24 +42,42 @@ class MemoryRecorder : public Observer {
 // Writes <dir>/<recorder id>.csv with the header "t,<columns>" and every value in the shortest
 // form that reads back to the same double. Rows go to "<file>.tmp"; commit() renames them into
 // place, discard() removes them, so a failed run never leaves a half-written file.
+//
+// open() creates the folder and every temporary file before time starts; when any of that
+// fails it removes what it made and throws RunError("output.io") with the OS's reason, so a
+// run whose outputs cannot all be written replaces nothing on disk. A caller may call open()
+// itself before the run (blockflow run does, so that nothing is simulated for nothing);
+// on_start() opens the files unless open() already did. No ".tmp" file outlives a failure of
+// open(), commit() or discard(), nor the observer.
 class CsvObserver : public Observer {
  public:
   explicit CsvObserver(std::filesystem::path dir);
   ~CsvObserver() override;
+  CsvObserver(const CsvObserver&) = delete;
+  CsvObserver& operator=(const CsvObserver&) = delete;
+  void open(const Diagram& diagram);  // throws RunError("output.io")
   void on_start(const Diagram& diagram) override;
   void on_record(int recorder, double t, std::span<const double> row) override;
-  void commit();   // flush and rename every file into place; throws RunError on I/O failure
+  // Flushes every file, then renames every one into place. When a file cannot be written out
+  // (a full disk) no file is renamed: the files already on disk are kept as they were. Every
+  // temporary file left is removed before it throws RunError("output.io").
+  void commit();
   void discard();  // remove the temporary files
+  bool is_open() const { return open_; }
   std::vector<std::filesystem::path> files() const;
 
  private:
   struct File {
     std::filesystem::path final_path, temp_path;
     std::FILE* fp = nullptr;
+    bool temp_exists = false;  // temp_path was created and is not renamed or removed yet
+    int error = 0;             // errno of the first write that failed (0: none)
   };
+  void remove_temps();
   std::filesystem::path dir_;
   std::vector<File> files_;
   std::string line_;
+  bool open_ = false;
 };
 
 // Shortest decimal text that parses back to exactly v ("0.1", "1e-300", "nan", "inf").
