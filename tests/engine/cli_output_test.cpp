@@ -1,6 +1,11 @@
-// blockflow run's output folder: what happens to the files on disk when they cannot be written.
+// blockflow run's output folder: what happens to the files on disk when they cannot be written,
+// and the checks on sweep's A..B ranges.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -186,6 +191,65 @@ TEST_F(CliOutput, ARunThatFailsMidwayKeepsItsFinishedRowsOverThePreviousRun) {
   EXPECT_FALSE(summary["completed"].get<bool>());
   EXPECT_NE(summary["error"].get<std::string>().find("run.nonfinite"), std::string::npos);
   EXPECT_TRUE(temps(out).empty()) << ::testing::PrintToString(temps(out));
+}
+
+// The CLI under a 2 GB address-space limit, so that a range that is not refused fails fast
+// instead of exhausting the machine's memory.
+int run_cli_limited(const std::string& args, std::string* output) {
+  const std::string cmd = "ulimit -v 2000000; exec " + std::string(BLOCKFLOW_CLI) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return -1;
+  std::array<char, 4096> buf;
+  std::string out;
+  std::size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
+  const int status = pclose(p);
+  if (output) *output = out;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+const char* kGainMse = R"({
+  "blockflow": 1, "name": "gain_mse",
+  "parameters": { "k": 1 },
+  "simulation": { "t_end": 0.1 },
+  "blocks": [
+    { "id": "r", "type": "constant", "params": { "value": 1 } },
+    { "id": "g", "type": "gain", "params": { "k": "$k" } },
+    { "id": "err", "type": "mse", "params": { "period": 0.01 } }
+  ],
+  "connections": [ { "from": "r.y", "to": "g.u" }, { "from": "r.y", "to": "err.reference" },
+                   { "from": "g.y", "to": "err.output" } ]
+})";
+
+// Every A..B whose count does not fit, or whose bounds are not whole numbers within 64 bits, is
+// refused with exit 2 and the range named.
+TEST_F(CliOutput, SweepRangesThatOverflowOrAreNotWholeNumbersAreRefused) {
+  const auto d = write("gain_mse.json", kGainMse);
+  for (const std::string range :
+       {"-9223372036854775807..9223372036854775807", "-9223372036854775808..9223372036854775807",
+        "-9223372036854775808..0", "0..9223372036854775807", "0..100000", "1..99999999999999999999",
+        "-99999999999999999999..1", "1e400..1e401", "1..1e400", "nan..1", "1..nan", "inf..inf", "-inf..1", "0.5..2"}) {
+    std::string text;
+    EXPECT_EQ(run_cli_limited("sweep " + d + " --values 'k=" + range + "'", &text), 2) << range << "\n" << text;
+    EXPECT_NE(text.find("error[cli.sweep] --values: "), std::string::npos) << range << "\n" << text;
+    EXPECT_NE(text.find("\"" + range + "\""), std::string::npos) << range << "\n" << text;
+  }
+  std::string text;
+  EXPECT_EQ(run_cli_limited("sweep " + d + " --values 'k=-9223372036854775807..9223372036854775807'", &text), 2);
+  EXPECT_NE(text.find("a sweep runs at most 100000"), std::string::npos) << text;
+}
+
+// A range that ends at the largest long long has as many runs as values, no more.
+TEST_F(CliOutput, SweepRangeEndingAtTheLargestIntegerStops) {
+  const auto d = write("gain_mse.json", kGainMse);
+  std::string text;
+  ASSERT_EQ(run_cli_limited("sweep " + d + " --json --values 'k=9223372036854775805..9223372036854775807'", &text), 0) << text;
+  const auto j = nlohmann::json::parse(text);
+  ASSERT_EQ(j["runs"].size(), 3u);
+  EXPECT_EQ(j["runs"][0]["value"].get<long long>(), 9223372036854775805LL);
+  EXPECT_EQ(j["runs"][2]["value"].get<long long>(), 9223372036854775807LL);
+  ASSERT_EQ(run_cli_limited("sweep " + d + " --json --values 'k=-9223372036854775808..-9223372036854775807'", &text), 0) << text;
+  EXPECT_EQ(nlohmann::json::parse(text)["runs"].size(), 2u);
 }
 
 }  // namespace

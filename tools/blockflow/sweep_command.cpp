@@ -36,18 +36,30 @@ std::pair<std::string, std::vector<nlohmann::json>> parse_values(const std::stri
   const std::string name = text.substr(0, eq), list = text.substr(eq + 1);
   std::vector<nlohmann::json> values;
   if (const auto dots = list.find(".."); dots != std::string::npos) {
+    // Whole numbers only ("1e3", "nan", "inf" and "2.5" are not), each within long long; the
+    // count b - a + 1 is computed in unsigned arithmetic, which cannot overflow when a <= b.
+    constexpr unsigned long long kMaxValues = 100000;
     long long a = 0, b = 0;
     std::size_t used_a = 0, used_b = 0;
     try {
       a = std::stoll(list.substr(0, dots), &used_a);
       b = std::stoll(list.substr(dots + 2), &used_b);
-    } catch (const std::exception&) {
+    } catch (const std::exception&) {  // not a number, or out of the range of long long
       used_a = 0;
     }
-    if (used_a != dots || used_b != list.size() - dots - 2 || b < a || b - a >= 100000)
+    if (used_a != dots || used_b != list.size() - dots - 2 || b < a)
       throw DiagramError("cli.sweep", "--values",
-                         "expected A..B with whole numbers A <= B (at most 100000 values), got \"" + list + "\"");
-    for (long long v = a; v <= b; ++v) values.emplace_back(v);
+                         "expected A..B with whole numbers A <= B (at most " + std::to_string(kMaxValues) + " values), got \"" +
+                             list + "\"");
+    const unsigned long long span = static_cast<unsigned long long>(b) - static_cast<unsigned long long>(a);
+    if (span >= kMaxValues)
+      throw DiagramError("cli.sweep", "--values",
+                         "\"" + list + "\" is " + (span == std::numeric_limits<unsigned long long>::max() ? std::string("2^64")
+                                                                                                       : std::to_string(span + 1)) +
+                             " values; a sweep runs at most " + std::to_string(kMaxValues));
+    values.reserve(static_cast<std::size_t>(span) + 1);
+    for (unsigned long long i = 0; i <= span; ++i)  // not `v <= b; ++v`, which overflows at b = LLONG_MAX
+      values.emplace_back(static_cast<long long>(static_cast<unsigned long long>(a) + i));
   } else {
     std::size_t start = 0;
     while (start <= list.size()) {
