@@ -100,6 +100,24 @@ TEST_F(Cli, SetOverridesBlockAndDiagramParametersAndTEnd) {
   EXPECT_NE(out.find("the diagram has no block 'nosuch'"), std::string::npos) << out;
 }
 
+// --t-end nan, inf, or 1e400 (which converts to inf): refused with the text given, not as JSON's
+// "null", by run, validate and sweep, with nothing written.
+TEST_F(Cli, NonFiniteTEndIsRefusedWithTheTextGiven) {
+  const auto d = write("hold.json", kHold);
+  for (const std::string v : {"nan", "inf", "-inf", "1e400", "-nan", "infinity"}) {
+    for (const std::string& cmd : {"run " + d + " --out " + (dir_ / "out").string(), "validate " + d, "sweep " + d + " --values Tm=0.01"}) {
+      std::string out;
+      EXPECT_EQ(run_cli(cmd + " --t-end " + v, &out), 2) << cmd << " --t-end " << v << "\n" << out;
+      EXPECT_NE(out.find("--t-end: expected a finite number > 0 (s), got " + v), std::string::npos) << cmd << "\n" << out;
+      EXPECT_EQ(out.find("null"), std::string::npos) << out;
+    }
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+  std::string out;
+  EXPECT_EQ(run_cli("validate " + d + " --t-end -1", &out), 2);  // finite: the file's rule, as before
+  EXPECT_NE(out.find("error[sim.value] /simulation/t_end: expected a number > 0 (s), got -1"), std::string::npos) << out;
+}
+
 TEST_F(Cli, InvalidDiagramExitsWith2AndWritesNothing) {
   const auto d = write("bad.json", R"({"blockflow": 1, "simulation": {"t_end": 1}, "blocks": [{"id": "k", "type": "gain"}]})");
   std::string out;

@@ -33,6 +33,7 @@
 #include "blockflow/registry.h"
 #include "blockflow/simulator.h"
 #include "blockflow/version.h"
+#include "cli_checks.h"
 #include "plots.h"
 #include "sweep_command.h"
 #include "test_command.h"
@@ -553,7 +554,7 @@ int main(int argc, char** argv) {
     sub->add_option("diagram", c.diagram, "diagram file (.json)")->required();
     sub->add_option("--set", c.sets, "override a parameter: NAME=VALUE (diagram parameter), BLOCK.PARAM=VALUE, or simulation.KEY=VALUE")
         ->take_all();
-    sub->add_option("--t-end", c.t_end, "override simulation.t_end (s)");
+    sub->add_option("--t-end", c.t_end, "override simulation.t_end (s)")->check(bf::cli::finite_seconds());
     // allow_extra_args(false): one library per --plugin, so `run --plugin x.so d.json` keeps d.json as the diagram
     sub->add_option("--plugin", c.plugins, "load a plugin library (a path, or a file name in BLOCKFLOW_PLUGIN_PATH); repeatable")
         ->take_all()

@@ -17,6 +17,7 @@
 #include "blockflow/plugin_loader.h"
 #include "blockflow/registry.h"
 #include "blockflow/simulator.h"
+#include "cli_checks.h"
 
 namespace blockflow::cli {
 
@@ -128,7 +129,7 @@ void add_sweep_command(CLI::App& app, SweepOptions& o) {
   sub->add_option("--values", o.values, "NAME=V1,V2,... or NAME=A..B: the parameter (as --set names it) and its values")
       ->required();
   sub->add_option("--set", o.sets, "override a parameter in every run (as for run)")->take_all();
-  sub->add_option("--t-end", o.t_end, "override simulation.t_end (s)");
+  sub->add_option("--t-end", o.t_end, "override simulation.t_end (s)")->check(finite_seconds());
   sub->add_option("--plugin", o.plugins, "load a plugin library; repeatable")->take_all()->allow_extra_args(false);
   sub->add_option("-j,--jobs", o.jobs, "runs at a time")->check(CLI::Range(1, 256));
   sub->add_flag("--json", o.json, "print the table as JSON");
