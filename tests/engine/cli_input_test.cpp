@@ -55,16 +55,6 @@ TEST_F(CliInput, ANumberTooLargeForADoubleIsRefused) {
   EXPECT_NE(out.find("error[cli.set] --set: K: 1e400 is a number too large for a double"), std::string::npos) << out;
 }
 
-TEST_F(CliInput, ABadTEndSaysWhatWasGiven) {
-  for (const char* v : {"nan", "inf"}) {
-    std::string out;
-    EXPECT_EQ(run_cli("validate " + lag() + " --t-end " + v, &out), 2) << out;
-    EXPECT_NE(out.find("error[sim.value] /simulation/t_end: --t-end must be a finite number > 0, got " + std::string(v)),
-              std::string::npos)
-        << out;
-  }
-}
-
 // An override of a simulation setting does not replace a "simulation" that is not an object.
 TEST_F(CliInput, AnOverrideDoesNotHideABrokenSimulation) {
   const std::string d = write("broken.json", R"({"blockflow": 1, "simulation": [5],

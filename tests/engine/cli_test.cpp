@@ -301,6 +301,9 @@ TEST_F(Cli, SweepRejectsBadValuesAndUnknownParametersWithExit2) {
   EXPECT_EQ(run_cli("sweep " + d + " --values k", &text), 2);
   EXPECT_EQ(run_cli("sweep " + d + " --values nope=1,2", &text), 2);
   EXPECT_NE(text.find("nope"), std::string::npos) << text;
+  // A value the diagram refuses is named: the third run's period is 0.
+  EXPECT_EQ(run_cli("sweep " + d + " --values err.period=0.01,0.02,0", &text), 2) << text;
+  EXPECT_NE(text.find("(with err.period = 0 of --values)"), std::string::npos) << text;
 }
 
 }  // namespace

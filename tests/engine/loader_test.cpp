@@ -1,7 +1,10 @@
 // What the loader makes of a valid file: references, literal dollars, the default name.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "blockflow/diagram_spec.h"
+#include "blockflow/errors.h"
 
 namespace blockflow::testing {
 namespace {
@@ -29,6 +32,20 @@ TEST(Loader, TheDefaultNameIsTheFileStemMadeValid) {
   EXPECT_EQ(parse_diagram(no_name, "dir/my lag.json").name, "my_lag");
   EXPECT_EQ(parse_diagram(no_name, "dir/lag-2.v1.json").name, "lag-2.v1");
   EXPECT_EQ(parse_diagram(no_name, "dir/.hidden.json").name, "diagram");  // a name may not start with '.'
+}
+
+// LoadOptions::t_end from a program (the command line checks its text first): not finite is
+// sim.value, not a NaN written into the document.
+TEST(Loader, ANonFiniteTEndOverrideIsRefused) {
+  LoadOptions o;
+  o.t_end = std::numeric_limits<double>::quiet_NaN();
+  try {
+    (void)parse_diagram(kScope, "scope.json", o);
+    FAIL() << "accepted";
+  } catch (const DiagramError& e) {
+    EXPECT_TRUE(e.has("sim.value")) << e.what();
+    EXPECT_NE(std::string(e.what()).find("got nan"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -106,8 +106,11 @@ RunOutcome run_one(const SweepOptions& o, const std::string& name, const nlohman
       r.error = e.what();
     }
     for (const auto& [k, v] : sim.metrics()) r.metrics[k] = v;
-  } catch (const DiagramError&) {
-    throw;
+  } catch (const DiagramError& e) {
+    // The value is part of what is wrong (a period of 0 is refused, 0.01 was not): say which.
+    std::vector<Diagnostic> list = e.diagnostics();
+    for (auto& d : list) d.message += " (with " + name + " = " + value.dump() + " of --values)";
+    throw DiagramError(std::move(list));
   } catch (const std::exception& e) {
     r.error = e.what();
   }

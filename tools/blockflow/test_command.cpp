@@ -70,7 +70,8 @@ std::vector<fs::path> collect(const std::vector<std::string>& paths, std::string
       std::sort(found.begin(), found.end());
       out.insert(out.end(), found.begin(), found.end());
     } else {
-      error = "error[file.not_found] " + p + ": no such file or folder";
+      error = fs::exists(p, ec) ? "error[file.read] " + p + ": not a regular file or a folder"
+                                : "error[file.not_found] " + p + ": no such file or folder";
       return {};
     }
   }
