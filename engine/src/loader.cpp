@@ -518,24 +518,24 @@ class Loader {
 
 }  // namespace
 
-Override Override::parse(const std::string& text) {
+Override Override::parse(const std::string& text, const std::string& option) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw DiagramError("cli.set", "", "--set expects NAME=VALUE or BLOCK.PARAM=VALUE, got \"" + text + "\"");
+    throw DiagramError("cli.set", option, "expected NAME=VALUE or BLOCK.PARAM=VALUE, got \"" + text + "\"");
   Override o;
   o.target = text.substr(0, eq);
   const std::string value = text.substr(eq + 1);
   // The file's limits hold for a value given on the command line too: nesting is checked
   // before the value is parsed (a value 20 000 levels deep would exhaust the stack).
   if (const int depth = detail::JsonLines(value, 0).depth(); depth > kMaxDepth)
-    throw DiagramError("json.too_deep", "--set", o.target + ": the value nests arrays and objects " + std::to_string(depth) +
+    throw DiagramError("json.too_deep", option, o.target + ": the value nests arrays and objects " + std::to_string(depth) +
                                                 " levels deep; values are limited to " + std::to_string(kMaxDepth));
   try {
     o.value = nlohmann::json::parse(value);
   } catch (const nlohmann::json::parse_error&) {
     o.value = value;  // not JSON: a string
   } catch (const nlohmann::json::out_of_range&) {
-    throw DiagramError("cli.set", "--set", o.target + ": " + value + " is a number too large for a double");
+    throw DiagramError("cli.set", option, o.target + ": " + value + " is a number too large for a double");
   }
   return o;
 }

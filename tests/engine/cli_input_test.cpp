@@ -45,6 +45,8 @@ TEST_F(CliInput, ADeeplyNestedSetValueIsRefused) {
   EXPECT_EQ(run_cli("validate " + lag() + " --set 'y.initial=" + deep + "'", &out), 2) << out.substr(0, 400);
   EXPECT_NE(out.find("error[json.too_deep]"), std::string::npos) << out.substr(0, 400);
   EXPECT_NE(out.find("20000 levels deep"), std::string::npos) << out.substr(0, 400);
+  EXPECT_EQ(run_cli("sweep " + lag() + " --values 'y.initial=0," + deep + "'", &out), 2) << out.substr(0, 400);
+  EXPECT_NE(out.find("error[json.too_deep] --values"), std::string::npos) << out.substr(0, 400);
   EXPECT_EQ(run_cli("validate " + lag() + " --set 'y.initial=" + std::string(100, '[') + std::string(100, ']') + "'", &out), 2);
   EXPECT_EQ(out.find("json.too_deep"), std::string::npos) << out;  // 100 is allowed (and then the wrong type)
 }

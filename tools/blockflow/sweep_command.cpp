@@ -66,14 +66,9 @@ std::pair<std::string, std::vector<nlohmann::json>> parse_values(const std::stri
     while (start <= list.size()) {
       const auto comma = list.find(',', start);
       const std::string item = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-      nlohmann::json v;
-      try {
-        v = nlohmann::json::parse(item);
-      } catch (const std::exception&) {
-        v = item;  // a bare word is a string, as with --set
-      }
       if (item.empty()) throw DiagramError("cli.sweep", "--values", "empty value in \"" + list + "\"");
-      values.push_back(std::move(v));
+      // Read as --set reads a value (a bare word is a string), with its limits.
+      values.push_back(Override::parse(name + "=" + item, "--values").value);
       if (comma == std::string::npos) break;
       start = comma + 1;
     }

@@ -76,7 +76,10 @@ struct DiagramSpec {
 struct Override {
   std::string target;  // "hold.period" or "Tm"
   nlohmann::json value;
-  static Override parse(const std::string& text);  // throws DiagramError("cli.set")
+  // "NAME=VALUE" as --set takes it (VALUE: JSON, or a string when it is not JSON). Throws
+  // DiagramError cli.set, or json.too_deep for a value nested beyond the file's limit; `option`
+  // is where the messages say the text came from.
+  static Override parse(const std::string& text, const std::string& option = "--set");
 };
 
 struct LoadOptions {
