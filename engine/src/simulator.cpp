@@ -345,10 +345,10 @@ std::vector<std::pair<std::string, double>> Simulator::metrics() const {
     current_block_ = &diagram_.block(b);
     current_call_ = "report_metrics";
     try {
-    diagram_.block(b).report_metrics(
-        BlockContext(context_.t, const_cast<double*>(context_.signals.data()), L, context_.x.data(), context_.xd.data(),
-                     const_cast<double*>(context_.work.data())),
-        m);
+      diagram_.block(b).report_metrics(
+          BlockContext(context_.t, const_cast<double*>(context_.signals.data()), L, context_.x.data(), context_.xd.data(),
+                       const_cast<double*>(context_.work.data())),
+          m);
     } catch (...) {
       rethrow_as_run_error();
     }
