@@ -75,5 +75,13 @@ TEST_F(CliInput, AFolderGivenAsTheDiagramIsNamedSo) {
   EXPECT_NE(out.find("error[file.read] (diagram): " + dir_.string() + ": is a folder; expected a diagram file"), std::string::npos) << out;
 }
 
+// A sweep of a diagram without metrics says so instead of printing empty mean and worst rows.
+TEST_F(CliInput, ASweepWithoutMetricsSaysSo) {
+  std::string out;
+  EXPECT_EQ(run_cli("sweep " + lag() + " --values K=1,2", &out), 0) << out;
+  EXPECT_NE(out.find("(no metrics: no block of the diagram reports one; mse does)"), std::string::npos) << out;
+  EXPECT_EQ(out.find("mean"), std::string::npos) << out;
+}
+
 }  // namespace
 }  // namespace blockflow::testing

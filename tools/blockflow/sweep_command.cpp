@@ -218,6 +218,10 @@ int run_sweep_command(const SweepOptions& o) {
     if (!out[i].completed) std::printf("  failed: %s", out[i].error.c_str());
     std::printf("\n");
   }
+  if (keys.empty()) {
+    std::printf("(no metrics: no block of the diagram reports one; mse does)\n");
+    return all_ok ? 0 : 3;
+  }
   for (const auto* agg : {&mean, &worst}) {
     std::printf("%-12s", agg == &mean ? "mean" : "worst (max)");
     for (const auto& k : keys) std::printf(" %*s", width[k], cell(agg->at(k)).c_str());
