@@ -13,19 +13,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class CliInput : public ::testing::Test {
+class CliInput : public TempFolderTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("blockflow_cli_input_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << text;
-    return p.string();
-  }
   std::string lag() {
     return write("lag.json", R"({"blockflow": 1, "parameters": {"K": 2},
       "simulation": {"t_end": 1},
@@ -34,7 +23,6 @@ class CliInput : public ::testing::Test {
                  {"id": "log", "type": "scope"}],
       "connections": [{"from": "u.y", "to": "y.u"}, {"from": "y.y", "to": "log.u1"}]})");
   }
-  fs::path dir_;
 };
 
 // 20 000 nested arrays segfaulted (the stack) before the depth was checked; the limit is the

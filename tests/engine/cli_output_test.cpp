@@ -2,14 +2,9 @@
 // and the checks on sweep's A..B ranges.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "support/test_util.h"
 
@@ -18,26 +13,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class CliOutput : public ::testing::Test {
+class CliOutput : public TempFolderTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("blockflow_cli_output_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << text;
-    return p.string();
-  }
-  static std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream os;
-    os << in.rdbuf();
-    return os.str();
-  }
   // The names in `folder` that end in ".tmp" (also dangling symlinks), sorted.
   static std::vector<std::string> temps(const fs::path& folder) {
     std::vector<std::string> out;
@@ -47,7 +24,6 @@ class CliOutput : public ::testing::Test {
     std::sort(out.begin(), out.end());
     return out;
   }
-  fs::path dir_;
 };
 
 // Two scopes at two rates, 2 s.
@@ -172,15 +148,7 @@ TEST_F(CliOutput, ARunThatFailsMidwayKeepsItsFinishedRowsOverThePreviousRun) {
   const auto good = write("good.json", R"({"blockflow": 1, "name": "ramp", "simulation": {"t_end": 1.0},
     "blocks": [{"id": "t", "type": "clock"}, {"id": "log", "type": "scope", "params": {"period": 0.1}}],
     "connections": [{"from": "t.y", "to": "log.u1"}]})");
-  // 1 / (t - 0.5): infinite at t = 0.5
-  const auto bad = write("bad.json", R"({"blockflow": 1, "name": "ramp", "simulation": {"t_end": 1.0},
-    "blocks": [{"id": "t", "type": "clock"}, {"id": "half", "type": "constant", "params": {"value": 0.5}},
-               {"id": "shift", "type": "sum", "params": {"signs": "+-"}},
-               {"id": "hold", "type": "zero_order_hold", "params": {"period": 0.1}},
-               {"id": "inv", "type": "product", "params": {"ops": "/"}},
-               {"id": "log", "type": "scope", "params": {"period": 0.1}}],
-    "connections": [{"from": "t.y", "to": "shift.u1"}, {"from": "half.y", "to": "shift.u2"},
-                    {"from": "shift.y", "to": "hold.u"}, {"from": "hold.y", "to": "inv.u1"}, {"from": "inv.y", "to": "log.u1"}]})");
+  const auto bad = write("bad.json", kInfiniteAtHalf);
   const fs::path out = dir_ / "out";
   ASSERT_EQ(run_cli("run " + good + " -q --out " + out.string()), 0);
   std::string text;
@@ -196,30 +164,9 @@ TEST_F(CliOutput, ARunThatFailsMidwayKeepsItsFinishedRowsOverThePreviousRun) {
 // The CLI under a 2 GB address-space limit, so that a range that is not refused fails fast
 // instead of exhausting the machine's memory.
 int run_cli_limited(const std::string& args, std::string* output) {
-  const std::string cmd = "ulimit -v 2000000; exec " + std::string(BLOCKFLOW_CLI) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return -1;
-  std::array<char, 4096> buf;
-  std::string out;
-  std::size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-  const int status = pclose(p);
-  if (output) *output = out;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return run_shell("ulimit -v 2000000; exec " + std::string(BLOCKFLOW_CLI) + " " + args, output);
 }
 
-const char* kGainMse = R"({
-  "blockflow": 1, "name": "gain_mse",
-  "parameters": { "k": 1 },
-  "simulation": { "t_end": 0.1 },
-  "blocks": [
-    { "id": "r", "type": "constant", "params": { "value": 1 } },
-    { "id": "g", "type": "gain", "params": { "k": "$k" } },
-    { "id": "err", "type": "mse", "params": { "period": 0.01 } }
-  ],
-  "connections": [ { "from": "r.y", "to": "g.u" }, { "from": "r.y", "to": "err.reference" },
-                   { "from": "g.y", "to": "err.output" } ]
-})";
 
 // Every A..B whose count does not fit, or whose bounds are not whole numbers within 64 bits, is
 // refused with exit 2 and the range named.

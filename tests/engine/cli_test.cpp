@@ -13,30 +13,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class Cli : public ::testing::Test {
+class Cli : public TempFolderTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("blockflow_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << text;
-    return p.string();
-  }
-  static std::string slurp(const fs::path& p) {
-    std::ifstream in(p);
-    std::ostringstream os;
-    os << in.rdbuf();
-    return os.str();
-  }
   static std::size_t lines(const fs::path& p) {
     std::string s = slurp(p);
     return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n'));
   }
-  fs::path dir_;
 };
 
 const char* kHold = R"({
@@ -132,16 +114,7 @@ TEST_F(Cli, InvalidDiagramExitsWith2AndWritesNothing) {
 }
 
 TEST_F(Cli, NonFiniteSignalStopsTheRunWithExit3AndNamesBlockPortAndTime) {
-  // 1 / (t - 0.5) sampled at 0.1 s is infinite at t = 0.5.
-  const auto d = write("nan.json", R"({"blockflow": 1, "name": "nan",
-    "simulation": {"t_end": 1.0},
-    "blocks": [{"id": "t", "type": "clock"}, {"id": "half", "type": "constant", "params": {"value": 0.5}},
-               {"id": "shift", "type": "sum", "params": {"signs": "+-"}},
-               {"id": "hold", "type": "zero_order_hold", "params": {"period": 0.1}},
-               {"id": "inv", "type": "product", "params": {"ops": "/"}},
-               {"id": "log", "type": "scope", "params": {"period": 0.1}}],
-    "connections": [{"from": "t.y", "to": "shift.u1"}, {"from": "half.y", "to": "shift.u2"},
-                    {"from": "shift.y", "to": "hold.u"}, {"from": "hold.y", "to": "inv.u1"}, {"from": "inv.y", "to": "log.u1"}]})");
+  const auto d = write("nan.json", kInfiniteAtHalf);
   std::string out;
   EXPECT_EQ(run_cli("run " + d + " --out " + (dir_ / "out").string(), &out), 3) << out;
   EXPECT_NE(out.find("error[run.nonfinite] block 'inv' (product) output y is infinite at t = 0.5 s"), std::string::npos) << out;
@@ -264,18 +237,6 @@ namespace blockflow::testing {
 namespace {
 
 // y = k r against r = 1: MSE% = 100 (1 - k)^2 exactly, whatever the number of samples.
-const char* kGainMse = R"({
-  "blockflow": 1, "name": "gain_mse",
-  "parameters": { "k": 1 },
-  "simulation": { "t_end": 0.1 },
-  "blocks": [
-    { "id": "r", "type": "constant", "params": { "value": 1 } },
-    { "id": "g", "type": "gain", "params": { "k": "$k" } },
-    { "id": "err", "type": "mse", "params": { "period": 0.01 } }
-  ],
-  "connections": [ { "from": "r.y", "to": "g.u" }, { "from": "r.y", "to": "err.reference" },
-                   { "from": "g.y", "to": "err.output" } ]
-})";
 
 TEST_F(Cli, SweepRunsEachValueAndReportsMeanAndWorst) {
   const std::string d = write("gain_mse.json", kGainMse);

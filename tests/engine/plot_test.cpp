@@ -36,16 +36,7 @@ bool gnuplot_installed() { return std::system("command -v gnuplot >/dev/null 2>&
 
 // The blockflow CLI with PATH set to `path`; exit code, stdout + stderr in *output.
 int run_cli_with_path(const std::string& path, const std::string& args, std::string* output) {
-  const std::string cmd = "PATH='" + path + "' " + std::string(BLOCKFLOW_CLI) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return -1;
-  std::array<char, 4096> buf;
-  std::string out;
-  std::size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-  const int status = pclose(p);
-  if (output) *output = out;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return run_shell("PATH='" + path + "' " + std::string(BLOCKFLOW_CLI) + " " + args, output);
 }
 
 // Files under `dir` whose name ends in ".tmp": a run must leave none.
@@ -199,18 +190,11 @@ bool has_text(const Xml& x, const std::string& text) {
   return std::find(x.texts.begin(), x.texts.end(), text) != x.texts.end();
 }
 
-class Plots : public ::testing::Test {
+class Plots : public TempFolderTest {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("blockflow_plots_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
+    TempFolderTest::SetUp();
     fs::create_directories(dir_ / "empty-bin");
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << text;
-    return p.string();
   }
   // A 20 V sine and its zero-order hold, recorded every 0.01 s for 1 s, with these plots.
   std::string diagram(const std::string& plots) {
@@ -225,7 +209,6 @@ class Plots : public ::testing::Test {
   nlohmann::json summary_plots() { return nlohmann::json::parse(slurp(out() / "summary.json")).at("plots"); }
   fs::path out() const { return dir_ / "out"; }
   std::string out_arg() const { return " --out " + out().string(); }
-  fs::path dir_;
 };
 
 TEST_F(Plots, PngHasTheSignatureAndTheSize) {

@@ -2,7 +2,6 @@
 // The libraries are built in tests/plugins/ (BLOCKFLOW_TEST_PLUGIN_DIR); the installed,
 // out-of-tree path is tests/plugin_install_test.sh.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -25,20 +24,8 @@ std::string lib(const std::string& target) {
   return (fs::path(BLOCKFLOW_TEST_PLUGIN_DIR) / ("lib" + target + ".so")).string();
 }
 
-class Plugins : public ::testing::Test {
+class Plugins : public TempFolderTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("blockflow_plugins_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    fs::create_directories(p.parent_path());
-    std::ofstream(p) << text;
-    return p.string();
-  }
   // The error lines of a command's output, without the "N errors" summary.
   static std::vector<std::string> errors(const std::string& out) {
     std::vector<std::string> v;
@@ -55,7 +42,6 @@ class Plugins : public ::testing::Test {
     EXPECT_EQ(e.size(), 1u) << out;
     return e.empty() ? out : e.front();
   }
-  fs::path dir_;
 };
 
 const std::string kWhere = "(command line): plugin library ";
@@ -258,36 +244,26 @@ TEST_F(Plugins, NamesWithoutASlashComeFromBlockflowPluginPath) {
   const auto d = write("offset.json", offset_diagram(R"("libtestgood.so")"));
   // run_cli prefixes the CLI path; put the variable in front through env(1)
   const std::string cli = std::string(BLOCKFLOW_CLI);
-  auto sh = [&](const std::string& cmd, std::string* o) {
-    FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-    std::string s;
-    char buf[4096];
-    std::size_t n;
-    while ((n = fread(buf, 1, sizeof buf, p)) > 0) s.append(buf, n);
-    int st = pclose(p);
-    *o = s;
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  };
-  EXPECT_EQ(sh("env " + env + cli + " validate " + d, &out), 0) << out;
+  EXPECT_EQ(run_shell("env " + env + cli + " validate " + d, &out), 0) << out;
   // A relative folder of the path is relative to the current folder, not to the diagram's.
   const fs::path plugin_dir(BLOCKFLOW_TEST_PLUGIN_DIR);
-  EXPECT_EQ(sh("cd " + plugin_dir.parent_path().string() + " && env BLOCKFLOW_PLUGIN_PATH=" + plugin_dir.filename().string() +
+  EXPECT_EQ(run_shell("cd " + plugin_dir.parent_path().string() + " && env BLOCKFLOW_PLUGIN_PATH=" + plugin_dir.filename().string() +
                    " " + cli + " validate " + d, &out),
             0) << out;
-  EXPECT_EQ(sh("env " + env + cli + " plugins libtestgood.so", &out), 0) << out;
+  EXPECT_EQ(run_shell("env " + env + cli + " plugins libtestgood.so", &out), 0) << out;
   EXPECT_NE(out.find("testgood 2.5.1  " + lib("testgood")), std::string::npos) << out;
   // With no argument, `plugins` lists every .so of the path's folders.
-  EXPECT_EQ(sh("env BLOCKFLOW_PLUGIN_PATH=" + std::string(BLOCKFLOW_TEST_PLUGIN_DIR) + " " + cli + " plugins", &out), 2) << out;
+  EXPECT_EQ(run_shell("env BLOCKFLOW_PLUGIN_PATH=" + std::string(BLOCKFLOW_TEST_PLUGIN_DIR) + " " + cli + " plugins", &out), 2) << out;
   EXPECT_NE(out.find("testgood 2.5.1"), std::string::npos) << out;
   EXPECT_EQ(errors(out).size(), 7u) << out;  // every library but testgood is one of the broken ones
   // Not found: the folders are named; the diagram's folder is not searched, but the message says how to load from it.
   fs::copy_file(lib("testgood"), dir_ / "libhere.so");
   const auto d2 = write("here.json", offset_diagram(R"("libhere.so")"));
-  EXPECT_EQ(sh("env " + env + cli + " validate " + d2, &out), 2) << out;
+  EXPECT_EQ(run_shell("env " + env + cli + " validate " + d2, &out), 2) << out;
   EXPECT_EQ(errors(out).at(0), "error[plugin.not_found] /plugins/0: plugin library \"libhere.so\": not found in "
                                "BLOCKFLOW_PLUGIN_PATH (" + (dir_ / "empty").string() + ", " + BLOCKFLOW_TEST_PLUGIN_DIR +
                                "); to load " + (dir_ / "libhere.so").string() + ", write \"./libhere.so\" (line 3)");
-  EXPECT_EQ(sh("env -u BLOCKFLOW_PLUGIN_PATH " + cli + " validate " + d2, &out), 2) << out;
+  EXPECT_EQ(run_shell("env -u BLOCKFLOW_PLUGIN_PATH " + cli + " validate " + d2, &out), 2) << out;
   EXPECT_EQ(errors(out).at(0).rfind("error[plugin.not_found] /plugins/0: plugin library \"libhere.so\": not found: a name "
                                     "without a '/' is looked up in BLOCKFLOW_PLUGIN_PATH, which is not set", 0), 0u) << out;
 }

@@ -2,8 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
 #include <array>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 
 #include "blockflow/diagram_builder.h"
 
@@ -55,17 +59,65 @@ std::vector<Diagnostic> rejection(const std::string& json_text) {
   return {};
 }
 
-int run_cli(const std::string& args, std::string* output) {
-  const std::string cmd = std::string(BLOCKFLOW_CLI) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
+int run_shell(const std::string& command, std::string* output) {
+  FILE* p = popen((command + " 2>&1").c_str(), "r");
   if (!p) return -1;
   std::array<char, 4096> buf;
   std::string out;
   std::size_t n;
   while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-  int status = pclose(p);
+  const int status = pclose(p);
   if (output) *output = out;
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
+
+int run_cli(const std::string& args, std::string* output) { return run_shell(std::string(BLOCKFLOW_CLI) + " " + args, output); }
+
+void TempFolderTest::SetUp() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  dir_ = std::filesystem::temp_directory_path() /
+         ("blockflow_" + std::string(info->test_suite_name()) + "_" + std::string(info->name()));
+  std::filesystem::remove_all(dir_);
+  std::filesystem::create_directories(dir_);
+}
+
+void TempFolderTest::TearDown() { std::filesystem::remove_all(dir_); }
+
+std::string TempFolderTest::write(const std::string& name, const std::string& text) {
+  const std::filesystem::path p = dir_ / name;
+  std::filesystem::create_directories(p.parent_path());
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+std::string TempFolderTest::slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+const char* const kGainMse = R"({
+  "blockflow": 1, "name": "gain_mse",
+  "parameters": { "k": 1 },
+  "simulation": { "t_end": 0.1 },
+  "blocks": [
+    { "id": "r", "type": "constant", "params": { "value": 1 } },
+    { "id": "g", "type": "gain", "params": { "k": "$k" } },
+    { "id": "err", "type": "mse", "params": { "period": 0.01 } }
+  ],
+  "connections": [ { "from": "r.y", "to": "g.u" }, { "from": "r.y", "to": "err.reference" },
+                   { "from": "g.y", "to": "err.output" } ]
+})";
+
+const char* const kInfiniteAtHalf = R"({"blockflow": 1, "name": "infinite_at_half",
+  "simulation": {"t_end": 1.0},
+  "blocks": [{"id": "t", "type": "clock"}, {"id": "half", "type": "constant", "params": {"value": 0.5}},
+             {"id": "shift", "type": "sum", "params": {"signs": "+-"}},
+             {"id": "hold", "type": "zero_order_hold", "params": {"period": 0.1}},
+             {"id": "inv", "type": "product", "params": {"ops": "/"}},
+             {"id": "log", "type": "scope", "params": {"period": 0.1}}],
+  "connections": [{"from": "t.y", "to": "shift.u1"}, {"from": "half.y", "to": "shift.u2"},
+                  {"from": "shift.y", "to": "hold.u"}, {"from": "hold.y", "to": "inv.u1"}, {"from": "inv.y", "to": "log.u1"}]})";
 
 }  // namespace blockflow::testing

@@ -1,5 +1,8 @@
 #pragma once
 // Small helpers for tests: build and run a diagram given as JSON text, observe in memory.
+#include <gtest/gtest.h>
+
+#include <filesystem>
 #include <string>
 
 #include "blockflow/diagram.h"
@@ -28,5 +31,26 @@ std::unique_ptr<Diagram> build_json(const std::string& json_text);
 std::vector<Diagnostic> rejection(const std::string& json_text);
 // Runs the blockflow CLI with the arguments; returns exit code, captures stdout+stderr.
 int run_cli(const std::string& args, std::string* output = nullptr);
+// Runs a shell command line (sh -c); returns its exit code (-1 when it did not exit), stdout
+// + stderr in *output.
+int run_shell(const std::string& command, std::string* output = nullptr);
+
+// A fixture with a fresh folder per test, <tmp>/blockflow_<suite>_<test>, removed afterwards.
+class TempFolderTest : public ::testing::Test {
+ protected:
+  void SetUp() override;
+  void TearDown() override;
+  // Writes dir_/name (making its folders); returns its path.
+  std::string write(const std::string& name, const std::string& text);
+  static std::string slurp(const std::filesystem::path& p);
+  std::filesystem::path dir_;
+};
+
+// A constant 1, a gain k (the diagram parameter, default 1) and an mse of the gain's output
+// against the constant: the metric "err" is 100 (1 - k)^2 after the first sample.
+extern const char* const kGainMse;
+// 1 / (t - 0.5) sampled every 0.1 s into the scope "log", 1 s: infinite at t = 0.5 (the run
+// stops there with run.nonfinite, block 'inv', after the rows at 0 ... 0.4).
+extern const char* const kInfiniteAtHalf;
 
 }  // namespace blockflow::testing
