@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <set>
+#include <string_view>
 #include <utility>
 
 #include "block_util.h"
@@ -52,6 +53,12 @@ std::string bad_plot_file(const std::string& file) {
     if (part.empty()) return "expected no empty folder name ('//' or a trailing '/'), got " + quoted;
     if (part == "." || part == "..")
       return "expected a path inside the output folder, without '.' or '..', got " + quoted;
+    // A folder in the output folder named like a file the run writes there would stand in
+    // its way, this run and every later one.
+    if (start == 0 && slash != std::string::npos &&
+        (part == "summary.json" || ends_with(part, ".csv") || ends_with(part, ".tmp") || ends_with(part, ".gp")))
+      return "expected a folder name that is not the name of an output file (summary.json, *.csv, *.tmp, *.gp), got " +
+             quoted;
     if (slash == std::string::npos) {
       if (!(ends_with(part, ".png") || ends_with(part, ".svg")) || part.size() == 4)
         return "expected a file name ending in .png or .svg (lower case), got " + quoted;
@@ -157,6 +164,16 @@ Scope::Scope(const BlockConfig& config) {
       throw ParamError("labels", "expected one label per input (" + std::to_string(n) + "), got " +
                                      std::to_string(labels_.size()));
     }
+    // Each label is a CSV column name: no separator, quote or control character, none twice.
+    for (std::size_t i = 0; i < labels_.size(); ++i) {
+      const std::string& l = labels_[i];
+      if (l.empty() || has_control_character(l) || l.find_first_of(",\"") != std::string::npos)
+        throw ParamError("labels", "expected column names without ',', '\"' or control characters, got label " +
+                                       std::to_string(i + 1) + " " + nlohmann::json(l).dump());
+      for (std::size_t j = 0; j < i; ++j)
+        if (labels_[j] == l)
+          throw ParamError("labels", "expected distinct column names, got " + nlohmann::json(l).dump() + " twice");
+    }
   } else {
     for (int i = 1; i <= n; ++i) {
       const std::string port = "u" + std::to_string(i);
@@ -194,6 +211,13 @@ void Scope::resolve_widths(std::span<const int> input_widths) {
     } else {
       for (int e = 0; e < w; ++e) columns_.push_back(labels_[i] + "[" + std::to_string(e) + "]");
     }
+  }
+  {  // a CSV header names each column once (a signal recorded twice, or a label "a" next to a vector "a[0]")
+    std::vector<std::string_view> sorted(columns_.begin(), columns_.end());
+    std::sort(sorted.begin(), sorted.end());
+    const auto twice = std::adjacent_find(sorted.begin(), sorted.end());
+    if (twice != sorted.end())
+      throw BlockError("two columns would be named '" + std::string(*twice) + "'; give `labels` that tell them apart");
   }
   for (std::size_t p = 0; p < plots_.size(); ++p) {
     ScopePlot& plot = plots_[p];

@@ -144,7 +144,7 @@ void CsvObserver::on_record(int recorder, double t, std::span<const double> row)
   if (std::fwrite(line_.data(), 1, line_.size(), f.fp) != line_.size() && f.error == 0) f.error = errno ? errno : EIO;
 }
 
-void CsvObserver::commit() {
+void CsvObserver::commit(const std::function<void()>& before_renaming) {
   // First every file is written out and closed; only when all of them are complete is any renamed
   // into place, so a full disk leaves the previous run's files as they were.
   std::string failure;
@@ -164,6 +164,7 @@ void CsvObserver::commit() {
     remove_temps();
     throw RunError("output.io", failure);
   }
+  if (before_renaming) before_renaming();
   for (auto& f : files_) {
     if (!f.temp_exists) continue;
     std::error_code ec;

@@ -1,6 +1,7 @@
 #include "blockflow/params.h"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -207,7 +208,16 @@ double Params::number(const std::string& name) const {
   return read_as(at(name), name, "a number", [](const nlohmann::json& v) { return v.get<double>(); });
 }
 int Params::integer(const std::string& name) const {
-  return read_as(at(name), name, "an integer", [](const nlohmann::json& v) { return static_cast<int>(v.get<double>()); });
+  const nlohmann::json& value = at(name);
+  const double d = read_as(value, name, "an integer", [](const nlohmann::json& v) { return v.get<double>(); });
+  // A schema of type Number read as an integer: a fraction or a value beyond int is the code's
+  // mistake, not a value to truncate or overflow.
+  if (!(d == std::trunc(d) && d >= std::numeric_limits<int>::min() && d <= std::numeric_limits<int>::max()))
+    throw ParamError(name,
+                     "the block's code reads parameter '" + name + "' as an integer, but it is " + describe_json(value) +
+                         " (the block type's schema and its code disagree)",
+                     "param.type");
+  return static_cast<int>(d);
 }
 bool Params::boolean(const std::string& name) const {
   return read_as(at(name), name, "a boolean", [](const nlohmann::json& v) { return v.get<bool>(); });

@@ -133,7 +133,7 @@ Simulator::Simulator(const Diagram& diagram, SimulationSettings settings)
     const double ticks = std::ceil(settings_.t_end / diagram_.base_period() - 1e-9);
     if (ticks > 9e15)
       throw DiagramError("sim.value", "/simulation/t_end",
-                         "t_end / base tick is too many ticks (" + time_text(ticks) + "); shorten t_end or use longer periods");
+                         "t_end / base tick is " + time_text(ticks) + " ticks; at most 9e15 (shorten t_end or use longer periods)");
     end_tick_ = static_cast<long long>(ticks);
   }
   context_ = diagram_.make_context();
@@ -361,7 +361,10 @@ std::vector<std::pair<std::string, double>> Simulator::metrics() const {
 void Simulator::rethrow_as_run_error() const {
   const Block* const b = current_block_;
   current_block_ = nullptr;
-  const std::string at = " at t = " + time_text(context_.t) + " s";
+  // During a solver step a block runs at stage times after t: name the step.
+  const std::string at = std::string(current_call_) == "derivatives"
+                             ? " while integrating from t = " + time_text(context_.t) + " s"
+                             : " at t = " + time_text(context_.t) + " s";
   const std::string who = b ? "block '" + b->id() + "' (" + b->type() + ") failed in " + current_call_ + "()" + at + ": " : "";
   const std::string stop = "; the run stops here (outputs up to the previous step are kept)";
   try {

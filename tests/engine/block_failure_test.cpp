@@ -92,6 +92,10 @@ TEST(BlockFailure, WhileRunningItIsRunBlockWithTheCallAndTheTime) {
         EXPECT_EQ(e.id(), "run.block");
         const std::string m = e.what();
         EXPECT_NE(m.find("block 'bad' (faulty) failed in " + std::string(where) + "()"), std::string::npos) << m;
+        // outputs and updates at their major step; a stage of the step that starts at 0.4
+        EXPECT_NE(m.find(std::string(where) == "derivatives" ? "() while integrating from t = 0.4 s: " : "() at t = 0.5 s: "),
+                  std::string::npos)
+            << m;
         EXPECT_NE(m.find(plain ? "not a std::exception" : "boom in " + std::string(where)), std::string::npos) << m;
       }
       // The steps before the failure are kept: rows at 0, 0.1, ..., 0.4 (t = 0.5's output()
@@ -121,9 +125,10 @@ TEST(BlockFailure, InReportMetricsItIsRunBlock) {
 // ParamError naming the parameter (the builder puts it at /blocks/i/params/name), not the JSON
 // library's type_error text.
 TEST(BlockFailure, AParameterReadAsTheWrongTypeNamesTheParameter) {
-  const Params p(nlohmann::json{{"a", "text"}, {"v", {1, 2}}});
+  const Params p(nlohmann::json{{"a", "text"}, {"v", {1, 2}}, {"frac", 2.7}, {"big", 1e10}});
   for (const auto& read : std::vector<std::function<void()>>{[&] { (void)p.number("a"); }, [&] { (void)p.boolean("a"); },
-                                                             [&] { (void)p.vector("a"); }, [&] { (void)p.string("v"); }}) {
+                                                             [&] { (void)p.vector("a"); }, [&] { (void)p.string("v"); },
+                                                             [&] { (void)p.integer("frac"); }, [&] { (void)p.integer("big"); }}) {
     try {
       read();
       ADD_FAILURE() << "no error";
@@ -133,6 +138,7 @@ TEST(BlockFailure, AParameterReadAsTheWrongTypeNamesTheParameter) {
     }
   }
   EXPECT_EQ(p.vector("v"), Eigen::Vector2d(1, 2));
+  EXPECT_EQ(Params(nlohmann::json{{"n", -7.0}}).integer("n"), -7);
 }
 
 // Names a diagram must be able to write: type and parameter names and port names are
@@ -210,6 +216,11 @@ TEST(BlockFailure, TheCommandLineExitsTwoOrThreeAndKeepsTheRows) {
   for (std::string line; std::getline(csv, line);) ++lines;
   EXPECT_EQ(lines, 1 + 5);  // the header and the rows at 0 ... 0.4
   EXPECT_TRUE(std::filesystem::exists(dir / "o" / "summary.json"));
+  // sweep: a run whose block fails in report_metrics() is a failed run (exit 3), not a completed one
+  EXPECT_EQ(run_cli("sweep " + write("report_metrics") + " --json --values bad.from=0", &out), 3) << out;
+  const auto sweep = nlohmann::json::parse(out.substr(out.find('{')));
+  EXPECT_FALSE(sweep["runs"][0]["completed"].get<bool>()) << out;
+  EXPECT_NE(sweep["runs"][0]["error"].get<std::string>().find("error[run.block]"), std::string::npos) << out;
   std::filesystem::remove_all(dir);
 }
 

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "support/test_util.h"
@@ -69,6 +70,19 @@ TEST_F(CliInput, ASweepWithoutMetricsSaysSo) {
   EXPECT_EQ(run_cli("sweep " + lag() + " --values K=1,2", &out), 0) << out;
   EXPECT_NE(out.find("(no metrics: no block of the diagram reports one; mse does)"), std::string::npos) << out;
   EXPECT_EQ(out.find("mean"), std::string::npos) << out;
+}
+
+// The commas inside a JSON array or string belong to the value: [1,2],[3] is two values.
+TEST_F(CliInput, SweepValuesMayBeArrays) {
+  std::string out;
+  EXPECT_EQ(run_cli("sweep " + lag() + " --json --values 'K=[1,2],[3]'", &out), 0) << out;
+  const auto j = nlohmann::json::parse(out);
+  ASSERT_EQ(j["runs"].size(), 2u) << out;
+  EXPECT_EQ(j["runs"][0]["value"], nlohmann::json::array({1, 2}));
+  EXPECT_EQ(j["runs"][1]["value"], nlohmann::json::array({3}));
+  // The string "a,b" is one value (not a number: its run is refused, named with the whole string).
+  EXPECT_EQ(run_cli("sweep " + lag() + " --values 'K=1,\"a,b\"'", &out), 2) << out;
+  EXPECT_NE(out.find("(in the run with K = \"a,b\" of --values)"), std::string::npos) << out;
 }
 
 }  // namespace

@@ -103,12 +103,16 @@ TEST_F(CliOutput, AFullDiskKeepsThePreviousFilesAndLeavesNoTmp) {
   EXPECT_EQ(slurp(out / "summary.json"), summary);
   EXPECT_TRUE(temps(out).empty()) << ::testing::PrintToString(temps(out));
 
+  // summary.json goes last, after the new CSVs are in: when it cannot be written, the earlier
+  // run's summary is not left beside this run's CSVs.
   fs::create_symlink("/dev/full", out / "summary.json.tmp");
   EXPECT_EQ(run_cli("run " + d + " --set K=2 --out " + out.string(), &text), 3) << text;
   EXPECT_NE(text.find("error[output.io] writing " + (out / "summary.json.tmp").string() + " failed: No space left on device"),
             std::string::npos)
       << text;
-  EXPECT_EQ(slurp(out / "summary.json"), summary);
+  EXPECT_NE(text.find("the CSV files in " + out.string() + "/ are this run's; it has no summary.json"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+  EXPECT_NE(slurp(out / "fast_log.csv"), fast);  // K = 2
   EXPECT_TRUE(temps(out).empty()) << ::testing::PrintToString(temps(out));
 }
 
@@ -163,8 +167,14 @@ TEST_F(CliOutput, ARunThatFailsMidwayKeepsItsFinishedRowsOverThePreviousRun) {
 
 // The CLI under a 2 GB address-space limit, so that a range that is not refused fails fast
 // instead of exhausting the machine's memory.
+// Not under AddressSanitizer, which reserves terabytes of address space for its shadow memory
+// and cannot start under the limit (the Release suite keeps the fail-fast protection).
 int run_cli_limited(const std::string& args, std::string* output) {
+#if defined(__SANITIZE_ADDRESS__)
+  return run_cli(args, output);
+#else
   return run_shell("ulimit -v 2000000; exec " + std::string(BLOCKFLOW_CLI) + " " + args, output);
+#endif
 }
 
 

@@ -82,11 +82,11 @@ TEST_F(Cli, SetOverridesBlockAndDiagramParametersAndTEnd) {
   EXPECT_NE(out.find("the diagram has no block 'nosuch'"), std::string::npos) << out;
 }
 
-// --t-end nan, inf, or 1e400 (which converts to inf): refused with the text given, not as JSON's
-// "null", by run, validate and sweep, with nothing written.
+// --t-end nan, inf, 1e400 (which converts to inf), 1e-400 (to 0) or -1: refused with the text
+// given, not as JSON's "null" or 0, by run, validate and sweep, with nothing written.
 TEST_F(Cli, NonFiniteTEndIsRefusedWithTheTextGiven) {
   const auto d = write("hold.json", kHold);
-  for (const std::string v : {"nan", "inf", "-inf", "1e400", "-nan", "infinity"}) {
+  for (const std::string v : {"nan", "inf", "-inf", "1e400", "-nan", "infinity", "1e-400", "-1", "0"}) {
     for (const std::string& cmd : {"run " + d + " --out " + (dir_ / "out").string(), "validate " + d, "sweep " + d + " --values Tm=0.01"}) {
       std::string out;
       EXPECT_EQ(run_cli(cmd + " --t-end " + v, &out), 2) << cmd << " --t-end " << v << "\n" << out;
@@ -95,9 +95,6 @@ TEST_F(Cli, NonFiniteTEndIsRefusedWithTheTextGiven) {
     }
   }
   EXPECT_FALSE(fs::exists(dir_ / "out"));
-  std::string out;
-  EXPECT_EQ(run_cli("validate " + d + " --t-end -1", &out), 2);  // finite: the file's rule, as before
-  EXPECT_NE(out.find("error[sim.value] /simulation/t_end: expected a number > 0 (s), got -1"), std::string::npos) << out;
 }
 
 TEST_F(Cli, InvalidDiagramExitsWith2AndWritesNothing) {
@@ -121,7 +118,7 @@ TEST_F(Cli, NonFiniteSignalStopsTheRunWithExit3AndNamesBlockPortAndTime) {
   // The rows of the finished steps are kept, and the summary says the run did not complete.
   EXPECT_EQ(lines(dir_ / "out" / "log.csv"), 6u);  // header + t = 0 ... 0.4
   // The step at t = 0.5 did not finish: the message says "before", not "up to".
-  EXPECT_NE(out.find("the rows before t = 0.5 s are in"), std::string::npos) << out;
+  EXPECT_NE(out.find("the rows of its finished steps are in"), std::string::npos) << out;
   auto summary = nlohmann::json::parse(slurp(dir_ / "out" / "summary.json"));
   EXPECT_FALSE(summary["completed"].get<bool>());
 }
@@ -264,7 +261,7 @@ TEST_F(Cli, SweepRejectsBadValuesAndUnknownParametersWithExit2) {
   EXPECT_NE(text.find("nope"), std::string::npos) << text;
   // A value the diagram refuses is named: the third run's period is 0.
   EXPECT_EQ(run_cli("sweep " + d + " --values err.period=0.01,0.02,0", &text), 2) << text;
-  EXPECT_NE(text.find("(with err.period = 0 of --values)"), std::string::npos) << text;
+  EXPECT_NE(text.find("(in the run with err.period = 0 of --values)"), std::string::npos) << text;
 }
 
 }  // namespace

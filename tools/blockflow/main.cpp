@@ -309,7 +309,13 @@ int cmd_run(const Common& c, const std::string& out_opt, bool quiet, bool no_plo
   summary["scopes"] = scopes;
   if (!error.empty()) summary["error"] = error;
   try {
-    csv.commit();  // every row written is a finished step, also after a failure
+    // Every row written is a finished step, also after a failure. An earlier run's summary.json
+    // goes once the new CSVs are complete and before they are renamed in: the folder never
+    // holds this run's CSVs with another run's summary.
+    csv.commit([&] {
+      std::error_code ec;
+      std::filesystem::remove(out / "summary.json", ec);
+    });
   } catch (const bf::RunError& e) {
     if (!error.empty()) std::fprintf(stderr, "%s\n", error.c_str());
     std::fprintf(stderr, "%s\n", e.format().c_str());
@@ -327,14 +333,15 @@ int cmd_run(const Common& c, const std::string& out_opt, bool quiet, bool no_plo
   } catch (const bf::RunError& e) {
     if (!error.empty()) std::fprintf(stderr, "%s\n", error.c_str());
     std::fprintf(stderr, "%s\n", e.format().c_str());
+    std::fprintf(stderr, "blockflow: the CSV files in %s/ are this run's; it has no summary.json\n", out.string().c_str());
     return kExitRun;
   }
   if (code != kExitOk) {
     std::fprintf(stderr, "%s\n", error.c_str());
-    // Interrupted: the step at t finished and its rows are written. Failed: the step at t did not
-    // finish, so its rows are not.
-    std::fprintf(stderr, "blockflow: the run did not complete; the rows %s t = %s s are in %s/ (summary.json: \"completed\": false)\n",
-                 sim->stopped() ? "up to" : "before", seconds_text(sim->context().t).c_str(), out.string().c_str());
+    // The rows of every finished major step are written: up to t when interrupted, or when the
+    // integration from t failed; before t when a computation at t failed.
+    std::fprintf(stderr, "blockflow: the run did not complete; the rows of its finished steps are in %s/ (summary.json: \"completed\": false)\n",
+                 out.string().c_str());
     return code;
   }
   if (!quiet)

@@ -62,9 +62,30 @@ std::pair<std::string, std::vector<nlohmann::json>> parse_values(const std::stri
     for (unsigned long long i = 0; i <= span; ++i)  // not `v <= b; ++v`, which overflows at b = LLONG_MAX
       values.emplace_back(static_cast<long long>(static_cast<unsigned long long>(a) + i));
   } else {
+    // The commas between values, not those inside a JSON array, object or string ("[1,2],[3]").
+    const auto next_comma = [&](std::size_t from) {
+      int depth = 0;
+      bool in_string = false;
+      for (std::size_t i = from; i < list.size(); ++i) {
+        const char c = list[i];
+        if (in_string) {
+          if (c == '\\') ++i;
+          else if (c == '"') in_string = false;
+        } else if (c == '"') {
+          in_string = true;
+        } else if (c == '[' || c == '{') {
+          ++depth;
+        } else if ((c == ']' || c == '}') && depth > 0) {
+          --depth;
+        } else if (c == ',' && depth == 0) {
+          return i;
+        }
+      }
+      return std::string::npos;
+    };
     std::size_t start = 0;
     while (start <= list.size()) {
-      const auto comma = list.find(',', start);
+      const auto comma = next_comma(start);
       const std::string item = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
       if (item.empty()) throw DiagramError("cli.sweep", "--values", "empty value in \"" + list + "\"");
       // Read as --set reads a value (a bare word is a string), with its limits.
@@ -98,16 +119,20 @@ RunOutcome run_one(const SweepOptions& o, const std::string& name, const nlohman
       sim.run();
       r.completed = true;
     } catch (const RunError& e) {
-      r.error = e.what();
+      r.error = e.format();
     }
-    for (const auto& [k, v] : sim.metrics()) r.metrics[k] = v;
+    for (const auto& [k, v] : sim.metrics()) r.metrics[k] = v;  // a block's report_metrics() may throw
   } catch (const DiagramError& e) {
-    // The value is part of what is wrong (a period of 0 is refused, 0.01 was not): say which.
+    // The value may be what is wrong (a period of 0 is refused, 0.01 was not): say which run.
     std::vector<Diagnostic> list = e.diagnostics();
-    for (auto& d : list) d.message += " (with " + name + " = " + value.dump() + " of --values)";
+    for (auto& d : list) d.message += " (in the run with " + name + " = " + value.dump() + " of --values)";
     throw DiagramError(std::move(list));
+  } catch (const RunError& e) {
+    r.completed = false;
+    r.error = e.format();
   } catch (const std::exception& e) {
-    r.error = e.what();
+    r.completed = false;
+    r.error = printable_text(e.what());
   }
   return r;
 }

@@ -3,6 +3,7 @@
 // recorder's input values to every observer at the recorder's hits.
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <span>
 #include <string>
 #include <vector>
@@ -60,8 +61,9 @@ class CsvObserver : public Observer {
   void on_record(int recorder, double t, std::span<const double> row) override;
   // Flushes every file, then renames every one into place. When a file cannot be written out
   // (a full disk) no file is renamed: the files already on disk are kept as they were. Every
-  // temporary file left is removed before it throws RunError("output.io").
-  void commit();
+  // temporary file left is removed before it throws RunError("output.io"). `before_renaming`,
+  // when given, runs once every file is complete, just before the first rename.
+  void commit(const std::function<void()>& before_renaming = {});
   void discard();  // remove the temporary files
   bool is_open() const { return open_; }
   std::vector<std::filesystem::path> files() const;
