@@ -212,12 +212,15 @@ void Scope::resolve_widths(std::span<const int> input_widths) {
       for (int e = 0; e < w; ++e) columns_.push_back(labels_[i] + "[" + std::to_string(e) + "]");
     }
   }
-  {  // a CSV header names each column once (a signal recorded twice, or a label "a" next to a vector "a[0]")
+  {  // a CSV header names each column once: not "t", the time's, and no name twice (a signal
+     // recorded twice, or a label "a[0]" next to a vector labelled "a")
     std::vector<std::string_view> sorted(columns_.begin(), columns_.end());
+    sorted.push_back("t");
     std::sort(sorted.begin(), sorted.end());
     const auto twice = std::adjacent_find(sorted.begin(), sorted.end());
     if (twice != sorted.end())
-      throw BlockError("two columns would be named '" + std::string(*twice) + "'; give `labels` that tell them apart");
+      throw BlockError(*twice == "t" ? std::string("a column would be named 't', the name of the time column; give another label")
+                                     : "two columns would be named '" + std::string(*twice) + "'; give `labels` that tell them apart");
   }
   for (std::size_t p = 0; p < plots_.size(); ++p) {
     ScopePlot& plot = plots_[p];

@@ -22,13 +22,16 @@ void Block::initial_outputs(const BlockContext&) const {}
 
 double Block::next_time_event(double) const { return std::numeric_limits<double>::infinity(); }
 
+bool is_identifier(std::string_view s) {
+  const auto alpha = [](char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '_'; };
+  return !s.empty() && s.size() <= 128 && alpha(s[0]) &&
+         std::all_of(s.begin(), s.end(), [&](char c) { return alpha(c) || (c >= '0' && c <= '9'); });
+}
+
 namespace {
 // Port names are written in connections as "block.port": identifiers.
 void check_port_name(const std::string& name, const char* kind) {
-  const auto alpha = [](char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '_'; };
-  const bool ok = !name.empty() && name.size() <= 128 && alpha(name[0]) &&
-                  std::all_of(name.begin(), name.end(), [&](char c) { return alpha(c) || (c >= '0' && c <= '9'); });
-  if (!ok)
+  if (!is_identifier(name))
     throw BlockError(std::string("the block type declares ") + kind + " \"" + name +
                          "\", which is not an identifier (letters, digits and '_'): connections could not name it",
                      "block.failed");

@@ -496,11 +496,12 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
         diags.throw_if_any();
       }
       d->base_period_ = base;
-      // Ticks are counted in 64-bit integers and their times are k * base: a period or offset
-      // of more than 2^53 base ticks (1e17 s next to 0.01 s) would overflow or lose exactness.
+      // Ticks are counted in 64-bit integers and their times are k * base: a period of more
+      // than 2^53 base ticks (1e17 s next to 0.01 s) would overflow or lose exactness (an
+      // offset is below its period, checked above).
       for (int b = 0; b < nb; ++b) {
         const SampleTime& st = blocks[b]->sample_time();
-        if (st.is_discrete() && !(st.period / base <= kMaxTicks && st.offset / base <= kMaxTicks))
+        if (st.is_discrete() && !(st.period / base <= kMaxTicks))
           diags.add("sample_time.invalid", block_ptr(b),
                     who(b) + " has sample period " + format_number(st.period) + " s, " + format_number(st.period / base) +
                         " base ticks of " + format_number(base) + " s; at most " + format_number(kMaxTicks) +

@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "blockflow/block.h"
 #include "blockflow/diagram_spec.h"
 #include "json_lines.h"
 
@@ -27,10 +28,6 @@ bool is_alpha(char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') 
 bool is_digit(char c) { return c >= '0' && c <= '9'; }
 
 // [A-Za-z_][A-Za-z0-9_]*, at most 128 characters
-bool is_identifier(const std::string& s) {
-  if (s.empty() || s.size() > 128 || !is_alpha(s[0])) return false;
-  return std::all_of(s.begin(), s.end(), [](char c) { return is_alpha(c) || is_digit(c); });
-}
 
 // [A-Za-z0-9_][A-Za-z0-9_.-]*, at most 128 characters: safe as a folder name
 bool is_safe_name(const std::string& s) {
@@ -527,13 +524,23 @@ Override Override::parse(const std::string& text, const std::string& option) {
   const std::string value = text.substr(eq + 1);
   // The file's limits hold for a value given on the command line too: nesting is checked
   // before the value is parsed (a value 20 000 levels deep would exhaust the stack).
-  if (const int depth = detail::JsonLines(value, 0).depth(); depth > kMaxDepth)
-    throw DiagramError("json.too_deep", option, o.target + ": the value nests arrays and objects " + std::to_string(depth) +
+  const detail::JsonLines scan(value, 0);
+  if (scan.depth() > kMaxDepth)
+    throw DiagramError("json.too_deep", option, o.target + ": the value nests arrays and objects " + std::to_string(scan.depth()) +
                                                 " levels deep; values are limited to " + std::to_string(kMaxDepth));
+  if (!scan.duplicates().empty())
+    throw DiagramError("json.duplicate_key", option,
+                       o.target + ": the value has the key at " + scan.duplicates().front().pointer +
+                           " twice; only one may be given (JSON readers differ on which wins)");
   try {
     o.value = nlohmann::json::parse(value);
   } catch (const nlohmann::json::parse_error&) {
-    o.value = value;  // not JSON: a string
+    o.value = value;  // not JSON: a string, which must be text as a file's strings must
+    try {
+      (void)o.value.dump();
+    } catch (const nlohmann::json::type_error&) {
+      throw DiagramError("cli.set", option, o.target + ": the value is not valid UTF-8 text");
+    }
   } catch (const nlohmann::json::out_of_range&) {
     throw DiagramError("cli.set", option, o.target + ": " + value + " is a number too large for a double");
   }

@@ -110,7 +110,8 @@ void CsvObserver::open(const Diagram& diagram) {
       std::string header = "t";
       for (const auto& c : r.columns) header += "," + c;
       header += "\n";
-      if (std::fwrite(header.data(), 1, header.size(), g.fp) != header.size()) g.error = errno;
+      errno = 0;
+      if (std::fwrite(header.data(), 1, header.size(), g.fp) != header.size()) g.error = errno ? errno : EIO;
     }
   } catch (...) {
     remove_temps();

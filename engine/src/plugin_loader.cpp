@@ -130,12 +130,12 @@ bool PluginLoader::load(const PluginRef& ref, Diagnostics& diags) {
   Handle handle(dlopen(lib.c_str(), RTLD_NOW | RTLD_LOCAL));
   if (!handle) {
     std::string reason = dl_reason(lib);
-    // Only for a symbol of blockflow's or of the standard library's (namespace blockflow, std or
-    // std::__cxx11 in its mangled name), not for one of the plugin's own.
+    // Only for a symbol that blockflow or the standard library defines (its mangled name begins
+    // with namespace blockflow or std), not for one of the plugin's own that takes such a type.
     const auto sym = reason.find("undefined symbol: ");
     const std::string symbol = sym == std::string::npos ? "" : reason.substr(sym + 18);
-    if (symbol.find("9blockflow") != std::string::npos || symbol.rfind("_ZNSt", 0) == 0 || symbol.rfind("_ZSt", 0) == 0 ||
-        symbol.find("__cxx11") != std::string::npos || symbol.find("NSt") != std::string::npos)
+    static const std::regex ours("_Z(N[KVRO]*|T[VISH]N?|)(9blockflow|St)[^ ]*");
+    if (std::regex_match(symbol, ours))
       reason += " (an undefined symbol of blockflow or of the C++ standard library usually means the plugin was built "
                 "against another blockflow version or with another compiler or _GLIBCXX_USE_CXX11_ABI; rebuild it "
                 "against this blockflow)";

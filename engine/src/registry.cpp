@@ -32,19 +32,14 @@ void Registry::add(BlockTypeInfo info) {
   if (info.type.empty()) throw DiagramError("registry.invalid", "", "a block type needs a name (owner " + info.owner + ")");
   // A diagram names the type in "type" and its parameters as keys: identifiers, so that every
   // type can be written and every message quoted unambiguously.
-  const auto identifier = [](const std::string& s) {
-    const auto alpha = [](char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '_'; };
-    return !s.empty() && s.size() <= 128 && alpha(s[0]) &&
-           std::all_of(s.begin(), s.end(), [&](char c) { return alpha(c) || (c >= '0' && c <= '9'); });
-  };
-  if (!identifier(info.type))
+  if (!is_identifier(info.type))
     throw DiagramError("registry.invalid", "",
                        "block type name \"" + info.type + "\" (owner " + info.owner +
                            ") is not an identifier: letters, digits and '_', not starting with a digit");
   if (!info.factory)
     throw DiagramError("registry.invalid", "", "block type '" + info.type + "' (owner " + info.owner + ") has no factory");
   for (std::size_t i = 0; i < info.params.size(); ++i) {
-    if (!identifier(info.params[i].name))
+    if (!is_identifier(info.params[i].name))
       throw DiagramError("registry.invalid", "",
                          "block type '" + info.type + "' declares parameter \"" + info.params[i].name + "\", which is not an identifier");
     for (std::size_t j = 0; j < i; ++j)

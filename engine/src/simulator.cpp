@@ -54,6 +54,7 @@ class Simulator::Derivatives final : public OdeSystem {
       s_.current_call_ = "derivatives";
       only_.block->derivatives(BlockContext(t, c.signals.data(), only_.packed, x.data(), c.xd.data(), c.work.data()),
                                Vector(xdot.data() + only_.packed[BlockLayout::kPackedX], only_.packed[BlockLayout::kPackedX + 1]));
+      s_.current_block_ = nullptr;  // the solver's own code runs next
       return;
     }
     every_block(t, x, xdot);
@@ -63,6 +64,7 @@ class Simulator::Derivatives final : public OdeSystem {
   // The general stage, out of line so that the single block's path above stays short.
   [[gnu::noinline]] void every_block(double t, const Eigen::VectorXd& x, Eigen::VectorXd& xdot) {
     Simulator& s = s_;
+    s.in_stage_ = true;  // a failure names the step being integrated, not a major step's time
     if (!s.stage_calls_.empty()) s.compute_outputs(s.stage_calls_, t, x.data());
     double* const signals = s.context_.signals.data();
     const double* const xd = s.context_.xd.data();
@@ -75,6 +77,8 @@ class Simulator::Derivatives final : public OdeSystem {
       c.block->derivatives(BlockContext(t, signals, c.packed, xs, xd, work),
                            Vector(xdots + c.packed[BlockLayout::kPackedX], c.packed[BlockLayout::kPackedX + 1]));
     }
+    s.current_block_ = nullptr;
+    s.in_stage_ = false;
   }
 
   Simulator& s_;
@@ -362,9 +366,10 @@ void Simulator::rethrow_as_run_error() const {
   const Block* const b = current_block_;
   current_block_ = nullptr;
   // During a solver step a block runs at stage times after t: name the step.
-  const std::string at = std::string(current_call_) == "derivatives"
+  const std::string at = in_stage_ || std::string(current_call_) == "derivatives"
                              ? " while integrating from t = " + time_text(context_.t) + " s"
                              : " at t = " + time_text(context_.t) + " s";
+  in_stage_ = false;
   const std::string who = b ? "block '" + b->id() + "' (" + b->type() + ") failed in " + current_call_ + "()" + at + ": " : "";
   const std::string stop = "; the run stops here (outputs up to the previous step are kept)";
   try {

@@ -76,7 +76,7 @@ TEST(BlockFailure, WhileBuildingItIsTheBlocksErrorAtItsPointer) {
 TEST(BlockFailure, WhileRunningItIsRunBlockWithTheCallAndTheTime) {
   const Registry& registry = faulty_registry();
   for (bool plain : {false, true}) {
-    for (const char* where : {"output", "derivatives", "update"}) {
+    for (const char* where : {"output", "derivatives", "update", "next_time_event"}) {
       SCOPED_TRACE(std::string(where) + (plain ? " (int)" : " (std::runtime_error)"));
       const auto d = build_diagram(parse_diagram(diagram(where, plain), "faulty.json"), registry);
       SimulationSettings s;
@@ -99,8 +99,9 @@ TEST(BlockFailure, WhileRunningItIsRunBlockWithTheCallAndTheTime) {
         EXPECT_NE(m.find(plain ? "not a std::exception" : "boom in " + std::string(where)), std::string::npos) << m;
       }
       // The steps before the failure are kept: rows at 0, 0.1, ..., 0.4 (t = 0.5's output()
-      // throws; a stage of the step from 0.4 reaches 0.5; update() throws at the 0.5 step).
-      EXPECT_EQ(rec.trace("s").t.size(), 5u);
+      // throws; a stage of the step from 0.4 reaches 0.5; update() throws at the 0.5 step);
+      // next_time_event(0.5) is asked after the step at 0.5 finished, so its row is there too.
+      EXPECT_EQ(rec.trace("s").t.size(), std::string(where) == "next_time_event" ? 6u : 5u);
     }
   }
 }
@@ -192,17 +193,19 @@ TEST(BlockFailure, NamesThatADiagramCouldNotWriteAreRefused) {
 
 // The command line, with the plugin: exit 2 for a block that fails while built, 3 for one that
 // fails while running, with the finished rows committed and summary.json written — no abort.
-TEST(BlockFailure, TheCommandLineExitsTwoOrThreeAndKeepsTheRows) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "blockflow_block_failure";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  auto write = [&](const std::string& where) {
+class BlockFailureCli : public TempFolderTest {
+ protected:
+  // The diagram of `where` with the faulty plugin, in this test's folder.
+  std::string faulty(const std::string& where) {
     std::string text = diagram(where, true);
     text.insert(text.find('{') + 1, R"("plugins": [")" + faulty_library() + R"("], )");
-    const auto p = dir / (where + ".json");
-    std::ofstream(p) << text;
-    return p.string();
-  };
+    return TempFolderTest::write(where + ".json", text);
+  }
+};
+
+TEST_F(BlockFailureCli, TheCommandLineExitsTwoOrThreeAndKeepsTheRows) {
+  const std::filesystem::path dir = dir_;
+  const auto write = [&](const std::string& where) { return faulty(where); };
   std::string out;
   EXPECT_EQ(run_cli("run " + write("constructor") + " --out " + (dir / "c").string(), &out), 2) << out;
   EXPECT_NE(out.find("error[block.factory] /blocks/1"), std::string::npos) << out;
@@ -221,7 +224,6 @@ TEST(BlockFailure, TheCommandLineExitsTwoOrThreeAndKeepsTheRows) {
   const auto sweep = nlohmann::json::parse(out.substr(out.find('{')));
   EXPECT_FALSE(sweep["runs"][0]["completed"].get<bool>()) << out;
   EXPECT_NE(sweep["runs"][0]["error"].get<std::string>().find("error[run.block]"), std::string::npos) << out;
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

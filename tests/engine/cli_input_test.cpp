@@ -40,6 +40,13 @@ TEST_F(CliInput, ADeeplyNestedSetValueIsRefused) {
   EXPECT_EQ(out.find("json.too_deep"), std::string::npos) << out;  // 100 is allowed (and then the wrong type)
 }
 
+// As in a file, a key twice in one object is refused (a reader would keep one of them).
+TEST_F(CliInput, ADuplicateKeyInASetValueIsRefused) {
+  std::string out;
+  EXPECT_EQ(run_cli("validate " + lag() + " --set 'y.initial={\"a\": 1, \"a\": 2}'", &out), 2) << out;
+  EXPECT_NE(out.find("error[json.duplicate_key] --set: y.initial: the value has the key at /a twice"), std::string::npos) << out;
+}
+
 TEST_F(CliInput, ANumberTooLargeForADoubleIsRefused) {
   std::string out;
   EXPECT_EQ(run_cli("validate " + lag() + " --set K=1e400", &out), 2) << out;

@@ -2,6 +2,7 @@
 // parameter names (tests/engine/block_failure_test.cpp): a plugin with a bug.
 #include <blockflow/plugin_api.h>
 
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -11,8 +12,9 @@ namespace {
 using namespace blockflow;
 
 // Throws from the call named by `where`, from t >= `from` on for the run-time calls; a
-// std::runtime_error, or an int when `plain` is true. One continuous state (x' = 1), one
-// discrete state, fixed in minor step so that next_time_event is asked.
+// std::runtime_error, or an int when `plain` is true. One continuous state (x' = 1, the output)
+// and one discrete state; for where = "next_time_event" no continuous state and fixed in minor
+// step instead, since only such a block's next_time_event is asked.
 class Faulty : public Block {
  public:
   explicit Faulty(const BlockConfig& c)
@@ -20,7 +22,8 @@ class Faulty : public Block {
     if (where_ == "constructor") fail();
     add_input("u", kInheritWidth);
     add_output("y", 1);
-    set_continuous_state_size(1);
+    if (where_ == "next_time_event") set_sample_time(SampleTime::fixed_in_minor_step());
+    else set_continuous_state_size(1);
     set_discrete_state_size(1);
   }
   void resolve_widths(std::span<const int>) override {
@@ -31,7 +34,11 @@ class Faulty : public Block {
   }
   void output(const BlockContext& ctx) const override {
     at(ctx, "output");
-    ctx.out_scalar(0) = ctx.x()[0];
+    ctx.out_scalar(0) = where_ == "next_time_event" ? ctx.time() : ctx.x()[0];
+  }
+  double next_time_event(double t) const override {
+    if (where_ == "next_time_event" && t >= from_) fail();
+    return std::numeric_limits<double>::infinity();
   }
   void derivatives(const BlockContext& ctx, Vector xdot) const override {
     at(ctx, "derivatives");

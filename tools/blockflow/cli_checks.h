@@ -17,7 +17,7 @@ inline CLI::Validator finite_seconds() {
         const char* begin = text.c_str();
         char* end = nullptr;
         const double v = std::strtod(begin, &end);
-        if (end == begin || (std::isfinite(v) && v > 0)) return "";  // also 1e-400, which reads as 0
+        if (end == begin || (std::isfinite(v) && v > 0)) return "";  // refused: nan, inf, and 1e-400 (it reads as 0)
         return "expected a finite number > 0 (s), got " + text;
       },
       "SECONDS");

@@ -123,16 +123,20 @@ RunOutcome run_one(const SweepOptions& o, const std::string& name, const nlohman
     }
     for (const auto& [k, v] : sim.metrics()) r.metrics[k] = v;  // a block's report_metrics() may throw
   } catch (const DiagramError& e) {
-    // The value may be what is wrong (a period of 0 is refused, 0.01 was not): say which run.
+    // The value may be what is wrong (a period of 0 is refused, 0.01 was not): say which run —
+    // for the diagram's own problems, not for the file's syntax, the command line or plugins.
     std::vector<Diagnostic> list = e.diagnostics();
-    for (auto& d : list) d.message += " (in the run with " + name + " = " + value.dump() + " of --values)";
+    for (auto& d : list)
+      if (!(d.id.rfind("file.", 0) == 0 || d.id.rfind("json.", 0) == 0 || d.id.rfind("cli.", 0) == 0 ||
+            d.id.rfind("plugin.", 0) == 0 || d.id.rfind("registry.", 0) == 0))
+        d.message += " (in the run with " + name + " = " + value.dump() + " of --values)";
     throw DiagramError(std::move(list));
-  } catch (const RunError& e) {
+  } catch (const RunError& e) {  // a block's report_metrics(); the run's own error comes first
     r.completed = false;
-    r.error = e.format();
+    if (r.error.empty()) r.error = e.format();
   } catch (const std::exception& e) {
     r.completed = false;
-    r.error = printable_text(e.what());
+    if (r.error.empty()) r.error = printable_text(e.what());
   }
   return r;
 }

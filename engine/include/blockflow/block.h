@@ -213,4 +213,8 @@ class Block {
   std::unique_ptr<Declarations> d_ = std::make_unique<Declarations>();
 };
 
+// Whether `name` can be written in a diagram as a block id, a type, a parameter or a port:
+// letters, digits and '_', not starting with a digit, at most 128 characters.
+bool is_identifier(std::string_view name);
+
 }  // namespace blockflow

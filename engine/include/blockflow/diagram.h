@@ -56,8 +56,6 @@ class Diagram {
   // Throws DiagramError block.failed (at the block's JSON pointer) when a block's
   // initialize() or initial_outputs() throws.
   Context make_context() const;
-  // The JSON pointer of block i in its file ("/blocks/3"); empty for a block added in code.
-  const std::string& block_pointer(int i) const { return block_pointers_[i]; }
 
  private:
   friend class DiagramBuilder;
@@ -67,7 +65,7 @@ class Diagram {
   std::vector<std::shared_ptr<void>> keep_alive_;
   std::string name_;
   std::vector<std::unique_ptr<Block>> blocks_;
-  std::vector<std::string> block_pointers_;
+  std::vector<std::string> block_pointers_;  // "/blocks/3"; empty for a block added in code
   std::vector<BlockLayout> layouts_;
   std::vector<int> packed_layouts_;  // what each BlockLayout::packed points into
   std::vector<int> block_rate_;

@@ -128,6 +128,7 @@ class Simulator {
   // while the engine's own code runs.
   mutable const Block* current_block_ = nullptr;
   mutable const char* current_call_ = "";
+  mutable bool in_stage_ = false;  // current_block_ runs in a solver stage (during a step from context_.t)
   std::atomic<bool> stop_requested_{false};
 };
 
