@@ -54,9 +54,63 @@ CsvObserver::CsvObserver(std::filesystem::path dir) : dir_(std::move(dir)) {}
 
 CsvObserver::~CsvObserver() { discard(); }
 
-namespace {
-
 std::string os_reason(int err) { return std::error_code(err, std::generic_category()).message(); }
+
+PendingFile::PendingFile(std::filesystem::path path) : path_(std::move(path)), temp_(path_.string() + ".tmp") {}
+
+PendingFile::PendingFile(PendingFile&& other) noexcept
+    : path_(std::move(other.path_)), temp_(std::move(other.temp_)), fp_(other.fp_), temp_exists_(other.temp_exists_),
+      error_(other.error_) {
+  other.fp_ = nullptr;
+  other.temp_exists_ = false;
+}
+
+void PendingFile::open(std::size_t buffer_bytes) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(std::filesystem::symlink_status(path_, ec)))
+    throw RunError("output.io", "cannot write " + path_.string() + ": it is a folder");
+  fp_ = std::fopen(temp_.c_str(), "wb");
+  if (!fp_) throw RunError("output.io", "cannot write " + temp_.string() + ": " + os_reason(errno));
+  temp_exists_ = true;
+  if (buffer_bytes > 0) std::setvbuf(fp_, nullptr, _IOFBF, buffer_bytes);
+}
+
+int PendingFile::finish() {
+  if (!fp_) return error_;
+  errno = 0;
+  if (std::fflush(fp_) != 0 && error_ == 0) error_ = errno ? errno : EIO;
+  if (std::ferror(fp_) && error_ == 0) error_ = EIO;
+  errno = 0;
+  if (std::fclose(fp_) != 0 && error_ == 0) error_ = errno ? errno : EIO;
+  fp_ = nullptr;
+  return error_;
+}
+
+void PendingFile::rename() {
+  if (!temp_exists_) return;
+  std::error_code ec;
+  std::filesystem::rename(temp_, path_, ec);
+  if (ec) {
+    const std::string why = "cannot rename " + temp_.string() + " to " + path_.string() + ": " + ec.message();
+    discard();
+    throw RunError("output.io", why);
+  }
+  temp_exists_ = false;
+}
+
+void PendingFile::discard() {
+  if (fp_) {
+    std::fclose(fp_);
+    fp_ = nullptr;
+  }
+  if (temp_exists_) {
+    std::error_code ec;
+    std::filesystem::remove(temp_, ec);
+    temp_exists_ = false;
+  }
+}
+
+namespace {
 
 // Why `dir` cannot be made, when it is because it or a folder above it is a file: "ENOTDIR"
 // alone does not say which.
@@ -95,23 +149,12 @@ void CsvObserver::open(const Diagram& diagram) {
     files_.clear();
     files_.reserve(diagram.recorders().size());
     for (const auto& r : diagram.recorders()) {
-      File f;
-      f.final_path = dir_ / (r.id + ".csv");
-      f.temp_path = dir_ / (r.id + ".csv.tmp");
-      // A folder in the file's place would refuse the rename only after the whole run.
-      if (fs::is_directory(fs::symlink_status(f.final_path, ec)))
-        throw RunError("output.io", "cannot write " + f.final_path.string() + ": it is a folder");
-      f.fp = std::fopen(f.temp_path.c_str(), "wb");
-      if (!f.fp) throw RunError("output.io", "cannot write " + f.temp_path.string() + ": " + os_reason(errno));
-      f.temp_exists = true;
-      files_.push_back(std::move(f));
-      File& g = files_.back();
-      std::setvbuf(g.fp, nullptr, _IOFBF, 1 << 16);  // bounded buffer: memory stays flat however long the run
+      files_.emplace_back(dir_ / (r.id + ".csv"));
+      files_.back().open(1 << 16);  // bounded buffer: memory stays flat however long the run
       std::string header = "t";
       for (const auto& c : r.columns) header += "," + c;
       header += "\n";
-      errno = 0;
-      if (std::fwrite(header.data(), 1, header.size(), g.fp) != header.size()) g.error = errno ? errno : EIO;
+      files_.back().write(header.data(), header.size());
     }
   } catch (...) {
     remove_temps();
@@ -141,63 +184,39 @@ void CsvObserver::on_record(int recorder, double t, std::span<const double> row)
     put(v);
   }
   line_ += '\n';
-  File& f = files_[recorder];
-  if (std::fwrite(line_.data(), 1, line_.size(), f.fp) != line_.size() && f.error == 0) f.error = errno ? errno : EIO;
+  files_[recorder].write(line_.data(), line_.size());
 }
 
 void CsvObserver::commit(const std::function<void()>& before_renaming) {
   // First every file is written out and closed; only when all of them are complete is any renamed
   // into place, so a full disk leaves the previous run's files as they were.
   std::string failure;
-  for (auto& f : files_) {
-    if (!f.fp) continue;
-    errno = 0;
-    if (std::fflush(f.fp) != 0 && f.error == 0) f.error = errno ? errno : EIO;
-    if (std::ferror(f.fp) && f.error == 0) f.error = EIO;
-    errno = 0;
-    if (std::fclose(f.fp) != 0 && f.error == 0) f.error = errno ? errno : EIO;
-    f.fp = nullptr;
-    if (f.error && failure.empty())
-      failure = "writing " + f.temp_path.string() + " failed: " + os_reason(f.error) + "; no CSV file in " + dir_.string() +
+  for (auto& f : files_)
+    if (const int err = f.finish(); err && failure.empty())
+      failure = "writing " + f.temp_path().string() + " failed: " + os_reason(err) + "; no CSV file in " + dir_.string() +
                 " was replaced";
-  }
   if (!failure.empty()) {
     remove_temps();
     throw RunError("output.io", failure);
   }
   if (before_renaming) before_renaming();
-  for (auto& f : files_) {
-    if (!f.temp_exists) continue;
-    std::error_code ec;
-    std::filesystem::rename(f.temp_path, f.final_path, ec);
-    if (ec) {
-      const std::string why = "cannot rename " + f.temp_path.string() + " to " + f.final_path.string() + ": " + ec.message();
-      remove_temps();  // this one and those not renamed yet
-      throw RunError("output.io", why);
-    }
-    f.temp_exists = false;
+  try {
+    for (auto& f : files_) f.rename();
+  } catch (...) {
+    remove_temps();  // those not renamed yet
+    throw;
   }
 }
 
 void CsvObserver::discard() { remove_temps(); }
 
 void CsvObserver::remove_temps() {
-  for (auto& f : files_) {
-    if (f.fp) {
-      std::fclose(f.fp);
-      f.fp = nullptr;
-    }
-    if (f.temp_exists) {
-      std::error_code ec;
-      std::filesystem::remove(f.temp_path, ec);
-      f.temp_exists = false;
-    }
-  }
+  for (auto& f : files_) f.discard();
 }
 
 std::vector<std::filesystem::path> CsvObserver::files() const {
   std::vector<std::filesystem::path> out;
-  for (const auto& f : files_) out.push_back(f.final_path);
+  for (const auto& f : files_) out.push_back(f.path());
   return out;
 }
 

@@ -124,68 +124,18 @@ std::unique_ptr<bf::Diagram> load_and_build(const Common& c, Blocks& b, bf::Diag
 }
 
 
-// A file written whole at the end of the run: its temporary file "<path>.tmp" is made by open(),
-// before the run, so that an output folder that takes no files is found before anything is
-// simulated; commit() writes the text and renames it into place. Whatever fails, no ".tmp" file
-// is left behind and the file on disk is either the old one or the new one, complete.
-class PendingFile {
- public:
-  explicit PendingFile(std::filesystem::path path) : path_(std::move(path)), tmp_(path_.string() + ".tmp") {}
-  ~PendingFile() { discard(); }
-  PendingFile(const PendingFile&) = delete;
-  PendingFile& operator=(const PendingFile&) = delete;
-
-  void open() {
-    std::error_code ec;
-    if (std::filesystem::is_directory(std::filesystem::symlink_status(path_, ec)))
-      throw bf::RunError("output.io", "cannot write " + path_.string() + ": it is a folder");
-    fp_ = std::fopen(tmp_.c_str(), "wb");
-    if (!fp_) throw bf::RunError("output.io", "cannot write " + tmp_.string() + ": " + reason(errno));
-    tmp_exists_ = true;
+// summary.json is written whole at the end of the run, but its temporary file is made before
+// the run (PendingFile::open), so that an output folder that takes no files is found before
+// anything is simulated.
+void commit_text(bf::PendingFile& file, const std::string& text) {
+  file.write(text.data(), text.size());
+  if (const int err = file.finish()) {
+    file.discard();
+    throw bf::RunError("output.io", "writing " + file.temp_path().string() + " failed: " + bf::os_reason(err) + "; " +
+                                        file.path().string() + " was not replaced");
   }
-
-  void commit(const std::string& text) {
-    if (!fp_) throw bf::RunError("output.io", "cannot write " + tmp_.string() + ": it was not opened");
-    int err = 0;
-    errno = 0;
-    if (std::fwrite(text.data(), 1, text.size(), fp_) != text.size()) err = errno ? errno : EIO;
-    errno = 0;
-    if (std::fflush(fp_) != 0 && !err) err = errno ? errno : EIO;
-    errno = 0;
-    if (std::fclose(fp_) != 0 && !err) err = errno ? errno : EIO;
-    fp_ = nullptr;
-    if (err) {
-      discard();
-      throw bf::RunError("output.io", "writing " + tmp_.string() + " failed: " + reason(err) + "; " + path_.string() +
-                                          " was not replaced");
-    }
-    std::error_code ec;
-    std::filesystem::rename(tmp_, path_, ec);
-    if (ec) {
-      discard();
-      throw bf::RunError("output.io", "cannot rename " + tmp_.string() + " to " + path_.string() + ": " + ec.message());
-    }
-    tmp_exists_ = false;
-  }
-
-  void discard() {
-    if (fp_) {
-      std::fclose(fp_);
-      fp_ = nullptr;
-    }
-    if (tmp_exists_) {
-      std::error_code ec;
-      std::filesystem::remove(tmp_, ec);
-      tmp_exists_ = false;
-    }
-  }
-
- private:
-  static std::string reason(int err) { return std::error_code(err, std::generic_category()).message(); }
-  std::filesystem::path path_, tmp_;
-  std::FILE* fp_ = nullptr;
-  bool tmp_exists_ = false;  // made by open(), not renamed or removed yet
-};
+  file.rename();
+}
 
 std::string seconds_text(double s) {
   char buf[64];
@@ -228,7 +178,7 @@ int cmd_run(const Common& c, const std::string& out_opt, bool quiet, bool no_plo
   // that cannot be made or written to is an error now, with nothing simulated and nothing on
   // disk replaced.
   bf::CsvObserver csv(out);
-  PendingFile summary_file(out / "summary.json");
+  bf::PendingFile summary_file(out / "summary.json");
   try {
     csv.open(*diagram);
     summary_file.open();
@@ -329,7 +279,7 @@ int cmd_run(const Common& c, const std::string& out_opt, bool quiet, bool no_plo
   summary["plots"] = bf::cli::make_plots(plot_jobs, out, spec.name, {!no_plots, code == kExitOk}, &g_plot_stop);
   set_plot_signal_handler(false);
   try {
-    summary_file.commit(summary.dump(2) + "\n");
+    commit_text(summary_file, summary.dump(2) + "\n");
   } catch (const bf::RunError& e) {
     if (!error.empty()) std::fprintf(stderr, "%s\n", error.c_str());
     std::fprintf(stderr, "%s\n", e.format().c_str());

@@ -1,6 +1,8 @@
 #pragma once
 // Observers receive what recorders (scopes) see. Blocks do no I/O: the Simulator hands each
 // recorder's input values to every observer at the recorder's hits.
+#include <cerrno>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -40,6 +42,42 @@ class MemoryRecorder : public Observer {
   std::vector<Trace> traces_;
 };
 
+// A file written as "<path>.tmp" and renamed onto <path> only when it is complete, so that a
+// failure never leaves a half-written file where a complete one was. open() refuses a folder
+// standing at <path> (it would refuse the rename only at the end) and throws
+// RunError("output.io") with the OS's reason; write() remembers the first failure; finish()
+// flushes and closes, returning that failure's errno (0: the file is complete); rename() puts
+// it into place (RunError on failure). The temporary file never outlives discard(), a failed
+// rename() or the object.
+class PendingFile {
+ public:
+  explicit PendingFile(std::filesystem::path path);
+  ~PendingFile() { discard(); }
+  PendingFile(PendingFile&& other) noexcept;
+  PendingFile& operator=(PendingFile&&) = delete;
+  PendingFile(const PendingFile&) = delete;
+  PendingFile& operator=(const PendingFile&) = delete;
+
+  void open(std::size_t buffer_bytes = 0);  // 0: the C library's buffer
+  void write(const char* data, std::size_t n) {
+    if (std::fwrite(data, 1, n, fp_) != n && error_ == 0) error_ = errno ? errno : EIO;
+  }
+  int finish();
+  void rename();
+  void discard();
+  const std::filesystem::path& path() const { return path_; }
+  const std::filesystem::path& temp_path() const { return temp_; }
+
+ private:
+  std::filesystem::path path_, temp_;
+  std::FILE* fp_ = nullptr;
+  bool temp_exists_ = false;  // temp_ was created and is not renamed or removed yet
+  int error_ = 0;             // errno of the first write that failed
+};
+
+// The OS's text for an errno value ("No space left on device").
+std::string os_reason(int err);
+
 // Writes <dir>/<recorder id>.csv with the header "t,<columns>" and every value in the shortest
 // form that reads back to the same double. Rows go to "<file>.tmp"; commit() renames them into
 // place, discard() removes them, so a failed run never leaves a half-written file.
@@ -69,15 +107,9 @@ class CsvObserver : public Observer {
   std::vector<std::filesystem::path> files() const;
 
  private:
-  struct File {
-    std::filesystem::path final_path, temp_path;
-    std::FILE* fp = nullptr;
-    bool temp_exists = false;  // temp_path was created and is not renamed or removed yet
-    int error = 0;             // errno of the first write that failed (0: none)
-  };
   void remove_temps();
   std::filesystem::path dir_;
-  std::vector<File> files_;
+  std::vector<PendingFile> files_;  // one per recorder
   std::string line_;
   bool open_ = false;
 };
