@@ -65,13 +65,18 @@ set_target_properties(blockflow_engine PROPERTIES OUTPUT_NAME blockflow VERSION 
 
 # ---- built-in blocks: registered through the same call a plugin uses ----
 file(GLOB_RECURSE BLOCKFLOW_BLOCK_SOURCES CONFIGURE_DEPENDS blocks/*.cpp)
-add_library(blockflow_blocks STATIC ${BLOCKFLOW_BLOCK_SOURCES})
-set_target_properties(blockflow_blocks PROPERTIES POSITION_INDEPENDENT_CODE ON)
-# Position-independent, so the same as for the engine: without it a block's own helpers (the
-# backlash's play operator) are called through the PLT, never inlined.
+# A shared library of its own (libblockflow_blocks), installed beside libblockflow: a program
+# that embeds the engine links blockflow::blocks for register_builtin_blocks() (registry.h);
+# plugins link only blockflow::engine. The engine itself knows no block type.
+add_library(blockflow_blocks SHARED ${BLOCKFLOW_BLOCK_SOURCES})
+add_library(blockflow::blocks ALIAS blockflow_blocks)
+# As for the engine: without it a block's own helpers (the backlash's play operator) are
+# called through the PLT, never inlined.
 target_compile_options(blockflow_blocks PRIVATE -fno-semantic-interposition)
-target_include_directories(blockflow_blocks PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/blocks)
+# The blocks' own headers are for the build tree (tests, benchmarks); none is installed.
+target_include_directories(blockflow_blocks PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/blocks>)
 target_link_libraries(blockflow_blocks PUBLIC blockflow_engine)
+set_target_properties(blockflow_blocks PROPERTIES VERSION ${PROJECT_VERSION} EXPORT_NAME blocks)
 
 # ---- command-line tool ----
 file(GLOB BLOCKFLOW_CLI_SOURCES CONFIGURE_DEPENDS tools/blockflow/*.cpp)
@@ -86,7 +91,7 @@ include(cmake/blockflowPlugin.cmake)
 
 # ---- install: headers, libblockflow, the CLI, and a CMake package (find_package(blockflow)) ----
 set(BLOCKFLOW_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/blockflow)
-install(TARGETS blockflow_engine EXPORT blockflowTargets
+install(TARGETS blockflow_engine blockflow_blocks EXPORT blockflowTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS blockflow RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -83,5 +83,28 @@ awk '/^```$/ { if (inb) { inb = 0; exit } } inb { print } /^error\[param.value\]
 [ -s "$work/doc.err" ] || fail "docs/plugins.md: no error block"
 cmp -s "$work/doc.err" "$work/last.out" || { diff "$work/doc.err" "$work/last.out"; fail "docs/plugins.md: the error output differs"; }
 
+# docs/plugins.md, "Embedding the engine": its embed.cpp and CMakeLists.txt, built against the
+# prefix, run on a diagram of built-in blocks only: 2 integrated from 0 is 2 t, exactly with
+# rk4; the scope's last row is at t = 1.5 (none at t_end).
+mkdir "$work/embed"
+awk -v dir="$work/embed" '/^## Embedding the engine/ { on = 1 } on && /^```cpp$/ { f = dir "/embed.cpp"; next }
+  on && /^```cmake$/ { f = dir "/CMakeLists.txt"; next } f != "" && /^```$/ { close(f); f = ""; next }
+  f != "" { print > f }' "$doc"
+[ -s "$work/embed/embed.cpp" ] && [ -s "$work/embed/CMakeLists.txt" ] || fail "docs/plugins.md: no embed.cpp or CMakeLists.txt block"
+"$cmake" -S "$work/embed" -B "$work/embed/build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$prefix" \
+  >"$work/embed.log" 2>&1 && "$cmake" --build "$work/embed/build" >>"$work/embed.log" 2>&1 ||
+  { cat "$work/embed.log"; fail "docs/plugins.md: the embedding example does not build"; }
+cat >"$work/embed/ramp.json" <<'JSON'
+{"blockflow": 1, "name": "ramp", "simulation": {"t_end": 2, "solver": "rk4", "max_step": 0.1},
+ "blocks": [{"id": "c", "type": "constant", "params": {"value": 2}}, {"id": "i", "type": "integrator"},
+            {"id": "log", "type": "scope", "params": {"period": 0.5}}],
+ "connections": [{"from": "c.y", "to": "i.u"}, {"from": "i.y", "to": "log.u1"}]}
+JSON
+out=$("$work/embed/build/embed" "$work/embed/ramp.json") || fail "embed ramp.json"
+[ "$out" = "log at t = 1.5: i.y = 3" ] || fail "embed printed: $out"
+"$work/embed/build/embed" "$work/example/wheel.json" 2>"$work/embed.err" && fail "embed ran a diagram of plugin blocks without the plugin"
+grep -q "block.type\|unknown" "$work/embed.err" || { cat "$work/embed.err"; fail "embed: no error for the plugin's block type"; }
+
 echo "docs/plugins.md steps 1-4 ran as written; CSV and error output as documented"
+echo "docs/plugins.md embedding example built and ran: $out"
 echo "installed, built examples/plugin against $prefix, ran wheel.json: 20 rows match the closed form"

@@ -583,7 +583,7 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
         for (int x : cyc) again = again || reported[x];
         for (int x : cyc) reported[x] = 1;
         if (again) continue;
-        std::string text;
+        std::string text, notes;
         std::string first_ptr;
         // Print along the signal flow: from the last walked block forwards.
         for (int k = static_cast<int>(cyc.size()) - 1; k >= 0; --k) {
@@ -598,12 +598,23 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
           int nxt_port = k > 0 ? cyc_via[k - 1] : cyc_via.back();
           next_out = source[nxt][nxt_port].second;
           text += " -> " + blocks[blk]->id() + "." + blocks[blk]->output_port(next_out).name;
+          // The pair on the loop may be declared not to feed through while the input feeds
+          // another output: the order is per input (block.h), so say why it still counts.
+          if (!blocks[blk]->has_direct_feedthrough(port, next_out))
+            for (int o = 0; o < blocks[blk]->num_outputs(); ++o)
+              if (blocks[blk]->has_direct_feedthrough(port, o)) {
+                notes += "; block '" + blocks[blk]->id() + "' declares that " + blocks[blk]->input(port).name +
+                         " does not feed " + blocks[blk]->output_port(next_out).name + ", but it feeds " +
+                         blocks[blk]->output_port(o).name +
+                         ", and output() computes every output in one call, so the input is needed first";
+                break;
+              }
         }
         diags.add("algebraic_loop", first_ptr,
                   "algebraic loop: " + text +
-                      "; every block on it passes its input straight to its output. Break it with a unit_delay or an "
-                      "integrator, or, in your own block, declare that the input does not feed the "
-                      "output directly (set_direct_feedthrough)");
+                      "; every block on it passes its input straight to its output" + notes +
+                      ". Break it with a unit_delay or an integrator, or, in your own block, declare that the input "
+                      "feeds none of its outputs directly (set_no_direct_feedthrough or set_direct_feedthrough)");
       }
       diags.throw_if_any();
     }

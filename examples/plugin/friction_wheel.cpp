@@ -31,8 +31,10 @@ class FrictionWheel final : public Block {
     add_output("omega", 1);
     add_output("theta", 1);
     add_output("friction", 1);
-    set_direct_feedthrough(0, 0, false);  // omega and theta come from the state only,
-    set_direct_feedthrough(0, 1, false);  // so a wheel in a feedback loop breaks the loop
+    // omega and theta come from the state only, but friction reads u: u feeds the block's
+    // outputs directly, so the block needs u before its output() (plugins.md, Direct
+    // feedthrough). A loop that feeds omega back into u is therefore algebraic; close it through
+    // a block without feedthrough (an integrator, a unit_delay). Left as every pair feeding.
     set_continuous_state_size(2);
     set_sample_time(SampleTime::continuous());
   }

@@ -186,6 +186,61 @@ TEST(Scheduling, PhaseOrderOutputsThenUpdatesThenObservers) {
   EXPECT_EQ(sim.context().xd[0], 31.0);
 }
 
+// Direct feedthrough is per input (block.h): output "held" comes from the state and is
+// declared not to read u, output "echo" reads u. A loop held -> inc -> u is still algebraic,
+// since output() computes both at once and so needs u first; declaring u -> echo too (u feeds
+// nothing) makes it a valid loop: held(k) = xd(k), xd(k+1) = u(k) = held(k) + 1.
+class HeldAndEcho : public Block {
+ public:
+  explicit HeldAndEcho(bool echo_reads_u) {
+    add_input("u", 1);
+    add_output("held", 1);
+    add_output("echo", 1);
+    set_direct_feedthrough(0, 0, false);
+    if (!echo_reads_u) set_direct_feedthrough(0, 1, false);
+    set_discrete_state_size(1);
+    set_sample_time(SampleTime::discrete(1.0));
+  }
+  void output(const BlockContext& c) const override {
+    c.out_scalar(0) = c.xd()[0];
+    c.out_scalar(1) = c.xd()[0];
+  }
+  void update(const BlockContext& c, Vector xd) const override { xd[0] = c.in_scalar(0); }
+};
+
+std::unique_ptr<Diagram> held_loop(bool echo_reads_u) {
+  DiagramBuilder b;
+  b.add_block("he", std::make_unique<HeldAndEcho>(echo_reads_u));
+  b.add_block("inc", std::make_unique<PlusOne>());
+  b.add_block("probe", std::make_unique<Probe>(SampleTime::discrete(1.0)));
+  b.connect("he.held", "inc.u");
+  b.connect("inc.y", "he.u");
+  b.connect("he.echo", "probe.u");
+  return b.build();
+}
+
+TEST(Scheduling, AnInputThatFeedsAnyOutputKeepsTheLoopAlgebraic) {
+  try {
+    held_loop(true);
+    ADD_FAILURE() << "the loop through he.u must be refused";
+  } catch (const DiagramError& e) {
+    ASSERT_TRUE(e.has("algebraic_loop")) << e.what();
+    const std::string m = e.diagnostics().front().message;
+    EXPECT_NE(m.find("block 'he' declares that u does not feed held, but it feeds echo"), std::string::npos) << m;
+  }
+}
+
+TEST(Scheduling, AnInputThatFeedsNoOutputBreaksTheLoop) {
+  auto d = held_loop(false);
+  Simulator sim(*d, settings(4.0));
+  MemoryRecorder rec;
+  sim.add_observer(&rec);
+  sim.run();
+  const auto& tr = rec.trace("probe");
+  ASSERT_EQ(tr.t.size(), 4u);
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(tr.rows[k][0], static_cast<double>(k));  // 0, 1, 2, 3
+}
+
 // A continuous probe records every major step, t = 0 and t_end included; fixed-step solvers
 // take equal steps no longer than max_step between hits.
 TEST(Scheduling, FixedStepSubdividesEquallyBetweenHits) {

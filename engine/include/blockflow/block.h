@@ -184,6 +184,13 @@ class Block {
  protected:
   int add_input(std::string name, int width = kInheritWidth);
   int add_output(std::string name, int width = kInheritWidth);
+  // Direct feedthrough: whether output() reads an input to compute an output at the same time.
+  // Every pair feeds by default. The execution order is per input, as Simulink's is: output()
+  // computes all the block's outputs in one call, so an input must be computed before the block
+  // when it feeds ANY output. An input breaks an algebraic loop only when no output reads it:
+  // set_no_direct_feedthrough() (no input feeds any output: outputs from state only), or
+  // set_direct_feedthrough(i, o, false) for every output o of input i. Declaring only some pairs
+  // of an input documents them but does not change the order.
   void set_direct_feedthrough(int input, int output, bool feeds);
   void set_no_direct_feedthrough() { d_->no_feedthrough = true; }  // outputs depend on state only
   void set_continuous_state_size(int n) { d_->x_size = n; }

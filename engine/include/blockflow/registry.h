@@ -118,7 +118,9 @@ class Registry {
   std::vector<std::shared_ptr<void>> keep_alive_;
 };
 
-// All built-in block types (blocks/register_builtin_blocks.cpp).
+// All built-in block types (blocks/register_builtin_blocks.cpp). Defined in the library
+// libblockflow_blocks (CMake target blockflow::blocks), not in libblockflow: a program that
+// embeds the engine links both; a plugin links only blockflow::engine and does not call it.
 void register_builtin_blocks(Registry& registry);
 
 }  // namespace blockflow
