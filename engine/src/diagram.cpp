@@ -27,8 +27,10 @@ Context Diagram::make_context() const {
   const char* call = "initialize";
   const auto failed = [&](const std::string& what) {
     const Block& blk = *blocks_[b];
-    return DiagramError("block.failed", block_pointers_[b],
-                        "block '" + blk.id() + "' (" + blk.type() + "): " + call + "() threw" + what);
+    const std::string& pointer = block_pointers_[b];
+    return DiagramError(std::vector<Diagnostic>{
+        {"block.failed", pointer, "block '" + blk.id() + "' (" + blk.type() + "): " + call + "() threw" + what,
+         line_of(pointer)}});
   };
   try {
     for (b = 0; b < num_blocks(); ++b) {

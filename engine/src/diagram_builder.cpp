@@ -62,6 +62,7 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
   auto d = std::unique_ptr<Diagram>(new Diagram());
   d->keep_alive_ = std::move(keep_alive_);
   d->name_ = name_;
+  d->line_of_ = line_of_;
 
   // ---- blocks and ids ----
   std::map<std::string, int> index;
@@ -82,14 +83,16 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
   auto who = [&](int b) { return "block '" + blocks[b]->id() + "' (" + blocks[b]->type() + ")"; };
   auto block_ptr = [&](int b) { return pointers[b]; };
   d->block_pointers_ = pointers;
-  // Two ports of one kind with one name could not be told apart in a connection.
+  // Two ports of one kind with one name could not be told apart in a connection. Such a
+  // block's connections are then skipped (no second, confusing error about its ports).
+  std::set<std::string> ambiguous_ports;
   for (int b = 0; b < nb; ++b) {
     for (const auto* ports : {&blocks[b]->inputs(), &blocks[b]->outputs()}) {
       std::vector<std::string_view> names;
       for (const auto& p : *ports) names.push_back(p.name);
       std::sort(names.begin(), names.end());
       const auto twice = std::adjacent_find(names.begin(), names.end());
-      if (twice != names.end())
+      if (twice != names.end() && ambiguous_ports.insert(blocks[b]->id()).second)
         diags.add("block.failed", block_ptr(b),
                   who(b) + ": the block type declares two " + (ports == &blocks[b]->inputs() ? "inputs" : "outputs") +
                       " named '" + std::string(*twice) + "'; port names must be distinct");
@@ -117,7 +120,8 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
     return -1;
   };
   for (const auto& e : edges_) {
-    if (ignored_.count(e.from.block) || ignored_.count(e.to.block)) {  // already reported
+    if (ignored_.count(e.from.block) || ignored_.count(e.to.block) || ambiguous_ports.count(e.from.block) ||
+        ambiguous_ports.count(e.to.block)) {  // already reported
       partly_wired.insert(e.to.block);
       continue;
     }
@@ -355,13 +359,17 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
     L.xd_offset = static_cast<int>(xds);
     L.xd_size = blocks[b]->discrete_state_size();
     if (L.x_size < 0 || L.xd_size < 0 || L.x_size > kMaxTotal || L.xd_size > kMaxTotal)
-      diags.add("state.invalid", block_ptr(b), who(b) + " declares an invalid state size");
+      diags.add("state.invalid", block_ptr(b),
+                who(b) + " declares a continuous state of " + std::to_string(L.x_size) + " and a discrete state of " +
+                    std::to_string(L.xd_size) + " values; each must be in [0, " + std::to_string(kMaxTotal) + "]");
     xs += std::max(0, L.x_size);
     xds += std::max(0, L.xd_size);
     L.work_offset = static_cast<int>(works);
     L.work_size = blocks[b]->work_size();
     if (L.work_size < 0 || L.work_size > kMaxTotal)
-      diags.add("state.invalid", block_ptr(b), who(b) + " declares an invalid work size");
+      diags.add("state.invalid", block_ptr(b),
+                who(b) + " declares a work area of " + std::to_string(L.work_size) + " values; it must be in [0, " +
+                    std::to_string(kMaxTotal) + "]");
     works += std::max(0, L.work_size);
     if (signal > kMaxTotal || xs > kMaxTotal || xds > kMaxTotal || works > kMaxTotal) {
       diags.add("diagram.too_large", block_ptr(b), "the diagram's signals or states exceed " + std::to_string(kMaxTotal) + " values");
@@ -641,6 +649,7 @@ std::unique_ptr<Diagram> build_diagram(const DiagramSpec& spec, const Registry& 
   diags.append(spec.deferred);
   DiagramBuilder builder;
   builder.set_name(spec.name);
+  builder.set_line_of(spec.line_of);
   std::unordered_map<std::string, std::vector<const ConnectionSpec*>> into;  // by destination block
   std::unordered_map<std::string, std::vector<const ConnectionSpec*>> out_of;  // by source block
   for (const auto& c : spec.connections) {

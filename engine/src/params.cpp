@@ -184,7 +184,16 @@ bool Params::has(const std::string& name) const { return values_.contains(name);
 
 const nlohmann::json& Params::at(const std::string& name) const {
   auto it = values_.find(name);
-  if (it == values_.end()) throw ParamError(name, "parameter '" + name + "' is required", "param.missing");
+  // A parameter the diagram must give is checked against the schema before the block's code
+  // runs (registry.cpp); one missing here is one the code reads but the schema does not declare,
+  // or declares optional without a default while the code does not ask has() first.
+  if (it == values_.end())
+    throw ParamError(name,
+                     "the block's code reads parameter '" + name +
+                         "', which it was not given: its schema does not declare it, or declares it optional "
+                         "without a default and the code reads it without asking has() (the block type's schema "
+                         "and its code disagree)",
+                     "param.missing");
   return *it;
 }
 

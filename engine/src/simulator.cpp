@@ -6,6 +6,7 @@
 #include <cstring>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 
 #include "blockflow/errors.h"
 
@@ -88,14 +89,18 @@ class Simulator::Derivatives final : public OdeSystem {
 
 Simulator::Simulator(const Diagram& diagram, SimulationSettings settings)
     : diagram_(diagram), settings_(std::move(settings)) {
+  const auto settings_error = [&](std::string pointer, std::string message) {
+    const int line = diagram_.line_of(pointer);
+    return DiagramError(std::vector<Diagnostic>{{"sim.value", std::move(pointer), std::move(message), line}});
+  };
   if (!(settings_.t_end > 0.0) || !std::isfinite(settings_.t_end))
-    throw DiagramError("sim.value", "/simulation/t_end", "t_end must be a finite number > 0");
+    throw settings_error("/simulation/t_end", "t_end must be a finite number > 0");
   if (settings_.max_step <= 0.0) settings_.max_step = settings_.t_end / (settings_.solver == "dopri45" ? 50.0 : 1000.0);
   if (settings_.min_step <= 0.0) settings_.min_step = 1e-12 * std::max(1.0, settings_.t_end);
   // Step counts are 64-bit integers and step times t0 + k h must stay exact: at most 1e15
   // steps of max_step (a run of that many would take weeks anyway).
   if (!(settings_.t_end / settings_.max_step <= 1e15))
-    throw DiagramError("sim.value", "/simulation/max_step",
+    throw settings_error("/simulation/max_step",
                        "max_step " + time_text(settings_.max_step) + " s makes t_end / max_step = " +
                            time_text(settings_.t_end / settings_.max_step) + " steps; at most 1e15");
   solver_ = make_solver(settings_);
@@ -136,7 +141,7 @@ Simulator::Simulator(const Diagram& diagram, SimulationSettings settings)
   if (diagram_.base_period() > 0.0) {
     const double ticks = std::ceil(settings_.t_end / diagram_.base_period() - 1e-9);
     if (ticks > 9e15)
-      throw DiagramError("sim.value", "/simulation/t_end",
+      throw settings_error("/simulation/t_end",
                          "t_end / base tick is " + time_text(ticks) + " ticks; at most 9e15 (shorten t_end or use longer periods)");
     end_tick_ = static_cast<long long>(ticks);
   }
@@ -426,6 +431,8 @@ void Simulator::advance(double t_stop) {
     for (int b : diagram_.time_event_blocks()) {
       current_block_ = &diagram_.block(b);
       const double te = diagram_.block(b).next_time_event(context_.t);
+      // NaN is a bug in the block (it would be skipped silently); a time not after t means none.
+      if (std::isnan(te)) throw std::runtime_error("it returned NaN (return +infinity when there is no next event)");
       if (!(te > context_.t)) continue;
       const double slack = 1e-12 * std::max(1.0, std::fabs(te));
       if (te < target - slack) {

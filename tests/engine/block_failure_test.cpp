@@ -66,6 +66,7 @@ TEST(BlockFailure, WhileBuildingItIsTheBlocksErrorAtItsPointer) {
       ASSERT_EQ(diags.size(), 1u);
       EXPECT_EQ(diags[0].id, std::string(where) == "constructor" ? "block.factory" : "block.failed");
       EXPECT_EQ(diags[0].pointer, "/blocks/1");
+      EXPECT_GT(diags[0].line, 1) << "the line of the block in the file, initialize() included";
       EXPECT_NE(diags[0].message.find("block 'bad' (faulty)"), std::string::npos) << diags[0].message;
       const std::string detail = plain ? "not a std::exception" : "boom in " + std::string(where);
       EXPECT_NE(diags[0].message.find(detail), std::string::npos) << diags[0].message;
@@ -106,6 +107,24 @@ TEST(BlockFailure, WhileRunningItIsRunBlockWithTheCallAndTheTime) {
   }
 }
 
+// A NaN from next_time_event would silently be no event: it is the block's error, named.
+TEST(BlockFailure, ANanTimeEventIsRunBlock) {
+  const auto d = build_diagram(parse_diagram(diagram("nan_time_event", false), "faulty.json"), faulty_registry());
+  SimulationSettings s;
+  s.t_end = 1.0;
+  s.max_step = 0.1;
+  Simulator sim(*d, s);
+  try {
+    sim.run();
+    FAIL() << "no error";
+  } catch (const RunError& e) {
+    EXPECT_EQ(e.id(), "run.block");
+    EXPECT_NE(std::string(e.what()).find("block 'bad' (faulty) failed in next_time_event() at t = 0.5 s: it returned NaN"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(BlockFailure, InReportMetricsItIsRunBlock) {
   const Registry& registry = faulty_registry();
   const auto d = build_diagram(parse_diagram(diagram("report_metrics", true), "faulty.json"), registry);
@@ -140,6 +159,21 @@ TEST(BlockFailure, AParameterReadAsTheWrongTypeNamesTheParameter) {
   }
   EXPECT_EQ(p.vector("v"), Eigen::Vector2d(1, 2));
   EXPECT_EQ(Params(nlohmann::json{{"n", -7.0}}).integer("n"), -7);
+}
+
+// A parameter the code reads but was not given (the schema does not declare it): the message
+// blames the block type, not the diagram, which could not have given it.
+TEST(BlockFailure, AParameterTheSchemaDoesNotDeclareIsTheCodesMistake) {
+  try {
+    (void)Params(nlohmann::json{{"a", 1}}).number("nosuch");
+    ADD_FAILURE() << "no error";
+  } catch (const ParamError& e) {
+    EXPECT_EQ(e.id(), "param.missing");
+    EXPECT_EQ(e.param(), "nosuch");
+    EXPECT_NE(std::string(e.what()).find("the block's code reads parameter 'nosuch', which it was not given"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 // Names a diagram must be able to write: type and parameter names and port names are
@@ -178,8 +212,16 @@ TEST(BlockFailure, NamesThatADiagramCouldNotWriteAreRefused) {
   } catch (const BlockError& e) {
     EXPECT_EQ(e.id(), "block.failed");
   }
+  // Its connections are skipped, not reported again as naming a port of "y, y".
+  class Sink : public Block {
+   public:
+    Sink() { add_input("u", 1); }
+    void output(const BlockContext&) const override {}
+  };
   DiagramBuilder b;
   b.add_block("twice", std::make_unique<Ports>("y", "y"), "/blocks/0");
+  b.add_block("sink", std::make_unique<Sink>(), "/blocks/1");
+  b.connect("twice", "sink.u", "/connections/0");
   try {
     b.build();
     ADD_FAILURE() << "two outputs named y accepted";

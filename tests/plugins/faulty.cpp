@@ -13,8 +13,9 @@ using namespace blockflow;
 
 // Throws from the call named by `where`, from t >= `from` on for the run-time calls; a
 // std::runtime_error, or an int when `plain` is true. One continuous state (x' = 1, the output)
-// and one discrete state; for where = "next_time_event" no continuous state and fixed in minor
-// step instead, since only such a block's next_time_event is asked.
+// and one discrete state; for where = "next_time_event" (or "nan_time_event": it returns NaN
+// instead of throwing) no continuous state and fixed in minor step instead, since only such a
+// block's next_time_event is asked.
 class Faulty : public Block {
  public:
   explicit Faulty(const BlockConfig& c)
@@ -22,7 +23,7 @@ class Faulty : public Block {
     if (where_ == "constructor") fail();
     add_input("u", kInheritWidth);
     add_output("y", 1);
-    if (where_ == "next_time_event") set_sample_time(SampleTime::fixed_in_minor_step());
+    if (time_events()) set_sample_time(SampleTime::fixed_in_minor_step());
     else set_continuous_state_size(1);
     set_discrete_state_size(1);
   }
@@ -34,10 +35,11 @@ class Faulty : public Block {
   }
   void output(const BlockContext& ctx) const override {
     at(ctx, "output");
-    ctx.out_scalar(0) = where_ == "next_time_event" ? ctx.time() : ctx.x()[0];
+    ctx.out_scalar(0) = time_events() ? ctx.time() : ctx.x()[0];
   }
   double next_time_event(double t) const override {
     if (where_ == "next_time_event" && t >= from_) fail();
+    if (where_ == "nan_time_event" && t >= from_) return std::numeric_limits<double>::quiet_NaN();
     return std::numeric_limits<double>::infinity();
   }
   void derivatives(const BlockContext& ctx, Vector xdot) const override {
@@ -54,6 +56,7 @@ class Faulty : public Block {
   }
 
  private:
+  bool time_events() const { return where_ == "next_time_event" || where_ == "nan_time_event"; }
   void at(const BlockContext& ctx, const char* call) const {
     if (where_ == call && ctx.time() >= from_) fail();
   }

@@ -1,6 +1,7 @@
 #pragma once
 // A built, checked, immutable diagram: blocks, their sorted execution order, state and signal
 // layout, and the resolved sample times. Made by DiagramBuilder; run by Simulator.
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -52,6 +53,10 @@ class Diagram {
   // "block.port" and, for element e of a vector signal, "block.port[e]".
   std::string output_name(int block, int port) const;
 
+  // The line of a JSON pointer in the diagram file this was built from (0: unknown, or built
+  // in code), for messages about the diagram made after it was built.
+  int line_of(const std::string& pointer) const { return line_of_ && !pointer.empty() ? line_of_(pointer) : 0; }
+
   // A fresh Context: t = 0, initial states from each block's initialize(), zero signals.
   // Throws DiagramError block.failed (at the block's JSON pointer) when a block's
   // initialize() or initial_outputs() throws.
@@ -66,6 +71,7 @@ class Diagram {
   std::string name_;
   std::vector<std::unique_ptr<Block>> blocks_;
   std::vector<std::string> block_pointers_;  // "/blocks/3"; empty for a block added in code
+  std::function<int(const std::string&)> line_of_;
   std::vector<BlockLayout> layouts_;
   std::vector<int> packed_layouts_;  // what each BlockLayout::packed points into
   std::vector<int> block_rate_;

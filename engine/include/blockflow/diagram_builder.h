@@ -6,6 +6,7 @@
 //   - execution order sorted by direct feedthrough; an algebraic loop is reported as the whole
 //     cycle, port by port
 // Every problem is collected; build() throws one DiagramError holding all of them.
+#include <functional>
 #include <memory>
 #include <set>
 #include <string>
@@ -21,6 +22,8 @@ class DiagramBuilder {
  public:
   DiagramBuilder() = default;
   void set_name(std::string name) { name_ = std::move(name); }
+  // Pointer -> line in the file (DiagramSpec::line_of), kept by the Diagram for later messages.
+  void set_line_of(std::function<int(const std::string&)> f) { line_of_ = std::move(f); }
   // Adds a block made in C++. `pointer` is the JSON pointer used in messages ("/blocks/3").
   void add_block(std::string id, std::unique_ptr<Block> block, std::string pointer = "");
   // Connects "block.port" to "block.port" (a block with one port may omit it).
@@ -47,6 +50,7 @@ class DiagramBuilder {
     std::string pointer;
   };
   std::string name_;
+  std::function<int(const std::string&)> line_of_;
   std::vector<Entry> entries_;
   std::vector<Edge> edges_;
   Diagnostics diags_;
