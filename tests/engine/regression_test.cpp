@@ -185,6 +185,12 @@ TEST_F(RegressionCli, APerSignalToleranceForNoRecordedColumnFails) {
   std::string out;
   EXPECT_EQ(run_cli("test " + diagram(), &out), 1) << out;
   EXPECT_NE(out.find("test.signals: \"log.zz\" names no recorded column"), std::string::npos) << out;
+  // --update does not bless it either: nothing written, the diagram fails.
+  const auto written = fs::last_write_time(dir_ / "expected" / "lag" / "log.csv");
+  EXPECT_EQ(run_cli("test --update " + diagram(), &out), 1) << out;
+  EXPECT_NE(out.find("(not updated: the test settings are wrong)"), std::string::npos) << out;
+  EXPECT_NE(out.find("test.signals: \"log.zz\" names no recorded column"), std::string::npos) << out;
+  EXPECT_EQ(fs::last_write_time(dir_ / "expected" / "lag" / "log.csv"), written);
 }
 
 // A run's output folder beside the diagram (out/lag/summary.json) is not taken for a diagram.

@@ -78,6 +78,21 @@ std::vector<fs::path> collect(const std::vector<std::string>& paths, std::string
   return out;
 }
 
+// A per-signal tolerance must name a recorded column: a typo must not be silently ignored.
+bool check_signal_keys(const TestConfig& config, const MemoryRecorder& rec, std::string& body) {
+  bool ok = true;
+  for (const auto& [sig, tol] : config.signals) {
+    bool found = false;
+    for (const auto& trace : rec.traces())
+      for (const auto& column : trace.columns) found = found || trace.id + "." + column == sig;
+    if (!found) {
+      body += "  test.signals: \"" + sig + "\" names no recorded column (expected <scope id>.<column>)\n";
+      ok = false;
+    }
+  }
+  return ok;
+}
+
 Outcome test_one(const fs::path& file, bool update) {
   Outcome o;
   const std::string label = file.string();
@@ -107,6 +122,11 @@ Outcome test_one(const fs::path& file, bool update) {
       // hand, so a run that misses one is not blessed: nothing is written, the diagram fails.
       if (!check_expectations(config, sim.metrics(), body)) {
         o.text = "FAIL " + label + " (not updated: an expectation is not met)\n" + body;
+        return o;
+      }
+      // Nor a diagram whose test settings name a column that is not there (a typo).
+      if (!check_signal_keys(config, rec, body)) {
+        o.text = "FAIL " + label + " (not updated: the test settings are wrong)\n" + body;
         return o;
       }
       std::vector<std::string> kept;
@@ -177,16 +197,7 @@ Outcome test_one(const fs::path& file, bool update) {
         body += describe(r);
       }
     }
-    // A per-signal tolerance must name a recorded column: a typo must not be silently ignored.
-    for (const auto& [sig, tol] : config.signals) {
-      bool found = false;
-      for (const auto& trace : rec.traces())
-        for (const auto& column : trace.columns) found = found || trace.id + "." + column == sig;
-      if (!found) {
-        body += "  test.signals: \"" + sig + "\" names no recorded column (expected <scope id>.<column>)\n";
-        ok = false;
-      }
-    }
+    if (!check_signal_keys(config, rec, body)) ok = false;
     if (!check_expectations(config, sim.metrics(), body)) ok = false;
     o.ok = ok;
     o.text = (ok ? "PASS " : "FAIL ") + label + " (" + std::to_string(rec.traces().size()) + " scopes, " +
