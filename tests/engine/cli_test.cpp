@@ -130,6 +130,8 @@ TEST_F(Cli, UsageErrorsAreListedLikeEveryOtherProblem) {
   EXPECT_NE(out.find("--bogus"), std::string::npos) << out;
   EXPECT_EQ(run_cli("run", &out), 2) << out;
   EXPECT_NE(out.find("error[cli.usage] "), std::string::npos) << out;
+  EXPECT_EQ(run_cli("-v frob x.json", &out), 2) << out;
+  EXPECT_NE(out.find("error[cli.usage] unknown command 'frob'; the commands are: run, validate,"), std::string::npos) << out;
 }
 
 // The one-line list shows each type's first sentence whole: an abbreviation such as "eq." does

@@ -557,8 +557,22 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    // In the format of every other problem, so that scripts can read one format.
-    std::fprintf(stderr, "error[cli.usage] %s\nRun with --help for more information.\n", e.what());
+    // In the format of every other problem, so that scripts can read one format. A mistyped
+    // command is named as such (CLI11 would only say that a subcommand is required).
+    std::string message = e.what();
+    for (int i = 1; i < argc; ++i) {
+      const std::string word = argv[i];
+      if (word.empty() || word[0] == '-') continue;
+      std::string names;
+      bool known = false;
+      for (const auto* sub : app.get_subcommands({})) {
+        known = known || sub->get_name() == word;
+        names += (names.empty() ? "" : ", ") + sub->get_name();
+      }
+      if (!known) message = "unknown command '" + bf::printable_text(word) + "'; the commands are: " + names;
+      break;
+    }
+    std::fprintf(stderr, "error[cli.usage] %s\nRun with --help for more information.\n", message.c_str());
     return kExitInvalid;
   }
   auto logger = spdlog::stderr_color_mt("blockflow");
