@@ -27,10 +27,10 @@ std::vector<ParamSpec> network_param_specs(const Ranges& d, int default_M) {
       param("alpha", ParamType::Number).def(0.01).nonnegative().doc("momentum α of eq. (5), times the previous raw correction"),
       param("J_max", ParamType::Number).def(0.999).positive().max(1.0, true)
           .doc("projection bound of eq. (4): after every update J_i is clipped to [-J_max, J_max]"),
-      param("J_range", ParamType::Vector).def(pair(d.J_lo, d.J_hi)).doc("[low, high] of the uniform initial draw of J"),
-      param("B_range", ParamType::Vector).def(pair(d.B_lo, d.B_hi)).doc("[low, high] of the uniform initial draw of B"),
-      param("C_range", ParamType::Vector).def(pair(d.C_lo, d.C_hi)).doc("[low, high] of the uniform initial draw of C"),
-      param("seed", ParamType::Integer).def(0).nonnegative().doc("seed of the initial draw (with stream)"),
+      param("J_range", ParamType::Vector).def(pair(d.J_lo, d.J_hi)).doc("[low, high], low <= high, of the uniform initial draw of J; inside [-J_max, J_max]"),
+      param("B_range", ParamType::Vector).def(pair(d.B_lo, d.B_hi)).doc("[low, high], low <= high, of the uniform initial draw of B"),
+      param("C_range", ParamType::Vector).def(pair(d.C_lo, d.C_hi)).doc("[low, high], low <= high, of the uniform initial draw of C"),
+      param("seed", ParamType::Integer).def(0).nonnegative().doc("seed of the initial draw (with stream), at most 2147483647"),
       param("stream", ParamType::String).optional()
           .doc("name of the random stream; absent: the block id. Two networks with the same seed and stream start "
                "with the same weights"),
@@ -65,8 +65,8 @@ NetworkParams read_network_params(const BlockConfig& config) {
     load(net, np.shape, p.string("initial_weights"), config.base_dir, "initial_weights");
     for (int n = 0; n < np.shape.N; ++n)
       if (!(std::fabs(net.J(n)) <= np.J_max))
-        throw ParamError("initial_weights", "J element " + std::to_string(n) + " is " + num(net.J(n)) +
-                                                "; expected |J_i| <= J_max = " + num(np.J_max) + " (eq. 4)");
+        throw ParamError("initial_weights", p.string("initial_weights") + ": J element " + std::to_string(n) + " is " +
+                                                num(net.J(n)) + "; expected |J_i| <= J_max = " + num(np.J_max) + " (eq. 4)");
   } else {
     WeightGenerator gen(static_cast<std::uint64_t>(p.integer("seed")),
                         p.has("stream") ? p.string("stream") : config.id);

@@ -83,7 +83,7 @@ RtnnController::RtnnController(const BlockConfig& config, double error_sign, boo
                     config.connected_inputs.end()},
       kernels_(rtnn::pick_kernel<ControllerKernel>(np_.shape, specialised_kernels)) {
   const double ps = config.params.number("plant_sign");
-  if (ps != 1.0 && ps != -1.0) throw ParamError("plant_sign", "expected +1 or -1, got " + std::to_string(ps));
+  if (ps != 1.0 && ps != -1.0) throw ParamError("plant_sign", "expected exactly +1 or -1, got " + nlohmann::json(ps).dump());
   const rtnn::Shape& s = np_.shape;
   const Layout<rtnn::GenericDims> at{rtnn::GenericDims(s)};
   add_input("u", s.M);

@@ -151,15 +151,16 @@ void register_rtnn_identifier(Registry& registry) {
   info.doc =
       "One local model of the RTNN multi-model identifier (SPEC S5-S8): X(k+1) = J.X^(k) + B u(k), "
       "y = tanh(C tanh X). At each hit: forward at X(k); E = target - y; when the rule weight w = learn > 0 the "
-      "weights learn by backpropagation with momentum (eqs. 5-9, error E*w); the state is always corrected, "
+      "weights learn by backpropagation with momentum (eqs. 5-9, the corrections from E times w); the state is always corrected, "
       "X^ = X + eta_x R (S7); y and x are then recomputed from X^ with the new weights. g and vf give the one-step "
-      "prediction y(k+1) ~ vf + g u(k) for the indirect law: tangent-linear (prediction = tangent: vf = C tanh(J.X^), "
-      "g = C diag(1 - tanh^2(J.X^)) B) or as eq. 14 prints it (linear: vf = C J X^, g = C B). Initial weights: "
+      "prediction for the indirect law, linear in u(k): tangent-linear (prediction = tangent: vf = C tanh(J.X^), "
+      "g = C diag(1 - tanh^2(J.X^)) B, and vf + g u(k) ~ atanh y(k+1), the value inside the output tanh) or as eq. 14 "
+      "prints it (linear: vf = C J X^, g = C B, vf + g u(k) ~ y(k+1)). Initial weights: "
       "drawn (seed, stream; see docs/neural.md#initial-weights) or loaded (initial_weights); momentum memories "
       "and states start at 0.";
   info.inputs = {{"u", "M", "model input u(k) (normalised); no direct feedthrough"},
                  {"target", "L", "measured plant output T(k) (normalised)"},
-                 {"learn", "1", "optional: fuzzy rule weight w(k) in [0, 1]; learns only when w > 0; absent: 1"}};
+                 {"learn", "1", "optional: fuzzy rule weight w(k), normally in [0, 1]: learns only when w > 0, the step scaled by w; absent: 1"}};
   info.outputs = {{"y", "L", "model output y^(k) after the state correction"},
                   {"x", "N", "corrected state X^(k)"},
                   {"g", "L*M", "one-step input gain (column-major L x M)"},

@@ -120,8 +120,9 @@ std::string check_param_value(const ParamSpec& spec, const nlohmann::json& v) {
     case ParamType::Integer: {
       if (!v.is_number()) return fail(expected(spec));
       double x = v.get<double>();
-      if (spec.type == ParamType::Integer && (!std::isfinite(x) || std::floor(x) != x || std::fabs(x) > 2147483647.0))
-        return fail(expected(spec));
+      if (spec.type == ParamType::Integer && (!std::isfinite(x) || std::floor(x) != x)) return fail(expected(spec));
+      if (spec.type == ParamType::Integer && std::fabs(x) > 2147483647.0)
+        return fail(expected(spec) + " (an integer parameter is at most 2147483647 in magnitude)");
       if (!check_element(c, x).empty()) return fail(expected(spec));
       return {};
     }
