@@ -21,9 +21,11 @@ void register_demux(Registry& registry);
 // discrete
 void register_unit_delay(Registry& registry);
 void register_zero_order_hold(Registry& registry);
+void register_discrete_transfer_function(Registry& registry);
 // continuous
 void register_integrator(Registry& registry);
 void register_state_space(Registry& registry);
+void register_transfer_function(Registry& registry);
 // sinks
 void register_scope(Registry& registry);
 void register_mse(Registry& registry);

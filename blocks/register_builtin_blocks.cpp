@@ -19,9 +19,11 @@ void register_builtin_blocks(Registry& registry) {
 
   blocks::register_unit_delay(registry);
   blocks::register_zero_order_hold(registry);
+  blocks::register_discrete_transfer_function(registry);
 
   blocks::register_integrator(registry);
   blocks::register_state_space(registry);
+  blocks::register_transfer_function(registry);
 
   blocks::register_scope(registry);
   blocks::register_mse(registry);

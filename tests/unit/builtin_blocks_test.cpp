@@ -26,6 +26,8 @@ TEST(BuiltinBlocks, RegistersEveryTypeInItsCategory) {
       {"zero_order_hold", "discrete"},
       {"integrator", "continuous"},
       {"state_space", "continuous"},
+      {"transfer_function", "continuous"},
+      {"discrete_transfer_function", "discrete"},
       {"scope", "sinks"},
   };
   const blockflow::Registry& registry = blockflow::testing::builtin_registry();
