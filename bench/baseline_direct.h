@@ -66,7 +66,7 @@ struct DirectSettings {
 };
 
 // What diagrams/fig1_direct.json records at step k, in its scopes' order: tracking (r, y, u),
-// identifiers (y_n, yhat, yhat1, yhat2), controllers (nfb, nff, u_n: the mix before Ku and
+// identifiers (y_n, yhat, yhat1, yhat2), controllers (nfb, nff, U: the mix of eq. 13, before Ku and
 // the limit), mse (the running MSE% over [0, k]).
 struct DirectRow {
   double t, r, y, u, y_n, yhat, yhat1, yhat2, nfb, nff, u_mix, mse_total;

@@ -20,8 +20,10 @@ for f in bin/blockflow include/blockflow/plugin_api.h include/blockflow/version.
   [ -e "$prefix/$f" ] || fail "not installed: $f"
 done
 # The installed CLI must use the installed libblockflow (RPATH), not the build tree's.
-ldd "$prefix/bin/blockflow" | grep -q "libblockflow[^ ]* => $prefix/" ||
-  { ldd "$prefix/bin/blockflow"; fail "installed blockflow does not load the libblockflow under $prefix"; }
+for lib in libblockflow.so libblockflow_blocks.so; do
+  ldd "$prefix/bin/blockflow" | grep -q "$lib[^ ]* => $prefix/" ||
+    { ldd "$prefix/bin/blockflow"; fail "installed blockflow does not load the $lib under $prefix"; }
+done
 
 # A copy of the installed example (as a user without the sources has it), so that its build/
 # lands where its diagram says ("build/libmechanics.so").

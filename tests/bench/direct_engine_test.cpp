@@ -43,7 +43,7 @@ void expect_baseline_equals_engine(int nsub) {
       {"tracking", "u", &DirectRow::u},           {"identifiers", "y_n", &DirectRow::y_n},
       {"identifiers", "yhat", &DirectRow::yhat},  {"identifiers", "yhat1", &DirectRow::yhat1},
       {"identifiers", "yhat2", &DirectRow::yhat2}, {"controllers", "nfb", &DirectRow::nfb},
-      {"controllers", "nff", &DirectRow::nff},    {"controllers", "u_n", &DirectRow::u_mix},
+      {"controllers", "nff", &DirectRow::nff},    {"controllers", "U", &DirectRow::u_mix},
       {"mse", "mse_total", &DirectRow::mse_total}};
   const auto& recorders = d.diagram->recorders();
   for (const Column& col : columns) {
