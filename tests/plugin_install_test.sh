@@ -93,7 +93,11 @@ awk -v dir="$work/embed" '/^## Embedding the engine/ { on = 1 } on && /^```cpp$/
   on && /^```cmake$/ { f = dir "/CMakeLists.txt"; next } f != "" && /^```$/ { close(f); f = ""; next }
   f != "" { print > f }' "$doc"
 [ -s "$work/embed/embed.cpp" ] && [ -s "$work/embed/CMakeLists.txt" ] || fail "docs/plugins.md: no embed.cpp or CMakeLists.txt block"
+# A program links libblockflow itself, so it takes the flags blockflow was built with (the
+# sanitizer build's -fsanitize: its runtime must come first in a program, not in a library).
+cache_value() { sed -n "s/^$1:[A-Z]*=//p" "$build/CMakeCache.txt"; }
 "$cmake" -S "$work/embed" -B "$work/embed/build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$prefix" \
+  -DCMAKE_CXX_FLAGS="$(cache_value CMAKE_CXX_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="$(cache_value CMAKE_EXE_LINKER_FLAGS)" \
   >"$work/embed.log" 2>&1 && "$cmake" --build "$work/embed/build" >>"$work/embed.log" 2>&1 ||
   { cat "$work/embed.log"; fail "docs/plugins.md: the embedding example does not build"; }
 cat >"$work/embed/ramp.json" <<'JSON'

@@ -10,6 +10,7 @@
 //
 // where p x is x' for the continuous block and x[k+1] for the discrete one. Not a block.
 #include <Eigen/Dense>
+#include <cmath>
 #include <string>
 
 #include "block_util.h"
@@ -44,6 +45,10 @@ struct Companion {
     r.d = b(0);
     r.c.resize(n);
     for (Eigen::Index i = 0; i < n; ++i) r.c(i) = b(n - i) - r.a(n - 1 - i) * r.d;
+    // Normalising by den_0 may overflow (den [1e-320, 1]): refuse it now, not as a NaN at t = 0.
+    if (!r.a.allFinite() || !r.c.allFinite() || !std::isfinite(r.d))
+      throw ParamError("den", "dividing the coefficients by den_0 = " + num(den(0)) +
+                                  " overflows; scale num and den so that den_0 is not so small");
     return r;
   }
 

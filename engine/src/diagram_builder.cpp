@@ -620,9 +620,10 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
         }
         diags.add("algebraic_loop", first_ptr,
                   "algebraic loop: " + text +
-                      "; every block on it passes its input straight to its output" + notes +
-                      ". Break it with a unit_delay or an integrator, or, in your own block, declare that the input "
-                      "feeds none of its outputs directly (set_no_direct_feedthrough or set_direct_feedthrough)");
+                      "; every block on it needs that input to compute its outputs (direct feedthrough)" + notes +
+                      ". Break it with a block whose outputs come from its state: a unit_delay, an integrator, a "
+                      "strictly proper transfer_function or state_space; or, in your own block, declare that the "
+                      "input feeds none of its outputs directly (set_no_direct_feedthrough or set_direct_feedthrough)");
       }
       diags.throw_if_any();
     }

@@ -104,9 +104,10 @@ TEST(Diagnostics, AlgebraicLoopListsTheWholeCycle) {
                              {"id": "k", "type": "gain", "params": {"k": 2}}])",
                          R"([{"from": "c.y", "to": "s.u1"}, {"from": "s.y", "to": "k.u"}, {"from": "k.y", "to": "s.u2"}])")),
             "error[algebraic_loop] /connections/1: algebraic loop: s.y -> k.u -> k.y -> s.u2 -> s.y; every block on "
-            "it passes its input straight to its output. Break it with a unit_delay or an integrator, or, in your "
-            "own block, declare that the input feeds none of its outputs directly (set_no_direct_feedthrough or "
-            "set_direct_feedthrough) (line 4)");
+            "it needs that input to compute its outputs (direct feedthrough). Break it with a block whose outputs "
+            "come from its state: a unit_delay, an integrator, a strictly proper transfer_function or state_space; "
+            "or, in your own block, declare that the input feeds none of its outputs directly "
+            "(set_no_direct_feedthrough or set_direct_feedthrough) (line 4)");
 }
 
 TEST(Diagnostics, AlgebraicLoopThroughSeveralBlocks) {

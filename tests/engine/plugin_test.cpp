@@ -178,7 +178,14 @@ TEST_F(Plugins, PluginsCommandListsTheGoodAndExplainsTheBad) {
 TEST_F(Plugins, BlocksCommandShowsPluginTypesAndTheirOwner) {
   std::string out;
   ASSERT_EQ(run_cli("blocks --plugin " + lib("testgood"), &out), 0) << out;
-  EXPECT_NE(out.find("test_offset        test        Adds a constant: y = u + offset.  [testgood]\n"), std::string::npos) << out;
+  // The columns are as wide as the longest type name and category (discrete_transfer_function):
+  // name, category and first sentence each start at the same place on every line.
+  const std::string name_pad(std::string("discrete_transfer_function").size() - std::string("test_offset").size() + 1, ' ');
+  const std::string category_pad(std::string("continuous").size() + 1 - std::string("test").size() + 1, ' ');
+  EXPECT_NE(out.find("\ntest_offset" + name_pad + "test" + category_pad + "Adds a constant: y = u + offset.  [testgood]\n"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("\ndiscrete_transfer_function discrete    Y(z)/U(z)"), std::string::npos) << out;
   ASSERT_EQ(run_cli("blocks test_offset --plugin " + lib("testgood"), &out), 0) << out;
   EXPECT_EQ(out.rfind("test_offset (test, from testgood)", 0), 0u) << out;
   EXPECT_EQ(run_cli("blocks --plugin " + lib("testnoentry"), &out), 2) << out;

@@ -91,6 +91,8 @@ TEST(TransferFunction, RejectsImproperAndZeroLeadingDenominator) {
   EXPECT_NE(m.find("proper"), std::string::npos) << m;
   m = expect_rejected(drive("1", R"({"num": [1], "den": [0, 1]})"), "param.value", "/blocks/1/params/den");
   EXPECT_NE(m.find("nonzero leading coefficient"), std::string::npos) << m;
+  m = expect_rejected(drive("1", R"({"num": [1], "den": [1e-320, 1]})"), "param.value", "/blocks/1/params/den");
+  EXPECT_NE(m.find("overflows"), std::string::npos) << m;
 }
 
 // A static gain (den of degree 0) has no state: y = 3/2 u.

@@ -385,10 +385,16 @@ int cmd_blocks(const std::string& type, bool markdown, const std::vector<std::st
     return kExitOk;
   }
   if (type.empty()) {
+    int width = 18, category_width = 11;  // columns as wide as the longest name
+    for (const auto* info : registry.types()) {
+      width = std::max(width, static_cast<int>(info->type.size()));
+      category_width = std::max(category_width, static_cast<int>(info->category.size()));
+    }
     for (const auto* info : registry.types()) {
       std::string first = first_sentence(info->doc);
       std::string from = info->owner == "builtin" ? "" : "  [" + info->owner + "]";
-      std::printf("%-18s %-11s %s%s\n", info->type.c_str(), info->category.c_str(), first.c_str(), from.c_str());
+      std::printf("%-*s %-*s %s%s\n", width, info->type.c_str(), category_width, info->category.c_str(), first.c_str(),
+                  from.c_str());
     }
     return kExitOk;
   }
