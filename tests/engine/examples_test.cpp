@@ -33,6 +33,30 @@ TEST(Examples, FirstOrderLagMatchesTheExactResponse) {
   }
 }
 
+// The sampled PI loop is exactly discrete at its hits (the controller's output is held, the
+// plant 1/(s + 1) is linear): y(k+1) = a y(k) + (1 - a) u(k) with a = exp(-T), and the
+// controller's recurrence u(k) = u(k-1) + q0 e(k) + q1 e(k-1), iterated here independently of
+// the blocks. RK4 at 0.01 s integrates the plant to about 1e-12 per period.
+TEST(Examples, SampledPiLoopFollowsTheExactDiscreteRecurrence) {
+  auto r = run_json(read("diagrams/examples/sampled_pi_loop.json"));
+  const auto& tr = r.recorder.trace("log");
+  const auto y = tr.column("y");
+  const auto u = tr.column("u");
+  ASSERT_EQ(tr.t.size(), 100u);  // 0, 0.1, ..., 9.9
+  const double T = 0.1, q0 = 2.1, q1 = -2.0, a = std::exp(-T);
+  double yk = 0.0, u_prev = 0.0, e_prev = 0.0;
+  for (std::size_t k = 0; k < tr.t.size(); ++k) {
+    const double e = 1.0 - yk;
+    const double uk = u_prev + q0 * e + q1 * e_prev;
+    EXPECT_NEAR(y[k], yk, 1e-10) << "t = " << tr.t[k];
+    EXPECT_NEAR(u[k], uk, 1e-9) << "t = " << tr.t[k];
+    yk = a * yk + (1.0 - a) * uk;
+    u_prev = uk;
+    e_prev = e;
+  }
+  EXPECT_NEAR(y.back(), 1.0, 1e-2);  // the integral action removes the offset
+}
+
 TEST(Examples, TwoRateDiagramSamplesAndDelaysExactly) {
   auto r = run_json(read("diagrams/examples/two_rate_discrete.json"));
   const auto& fast = r.recorder.trace("fast_log");
