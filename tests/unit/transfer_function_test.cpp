@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "unit/block_test_util.h"
 
@@ -145,6 +146,30 @@ TEST(DiscreteTransferFunction, RejectsANonCausalOne) {
       drive("1", R"({"num": [1, 0], "den": [1], "period": 0.1})", "discrete_transfer_function"), "param.value",
       "/blocks/1/params/num");
   EXPECT_NE(m.find("degree 1"), std::string::npos) << m;
+}
+
+// The linear dc_motor (defaults, no load) is theta / e = Ki / (La Jm s^3 + (La Bm + Ra Jm) s^2 +
+// (Ra Bm + Ki Kb) s): the same system in another realisation (physical states against the
+// companion form). Driven by one sine, the two angles agree to round-off, far below the
+// solver's own error (both take the same rk4 steps, whose error is common to both).
+TEST(TransferFunction, AgreesWithTheDcMotorItRealises) {
+  const double La = 0.055, Ra = 7.56, Kb = 3.475, Ki = 3.475, Jm = 0.068, Bm = 0.03475;  // blocks.md defaults
+  char den[200];
+  std::snprintf(den, sizeof den, "[%.17g, %.17g, %.17g, 0]", La * Jm, La * Bm + Ra * Jm, Ra * Bm + Ki * Kb);
+  const std::string d = diagram(R"([
+      {"id": "v", "type": "sine", "params": {"amplitude": 20, "frequency": 1}},
+      {"id": "motor", "type": "dc_motor"},
+      {"id": "tf", "type": "transfer_function", "params": {"num": [3.475], "den": )" +
+                                    std::string(den) + R"(}},
+      {"id": "log", "type": "scope", "params": {"period": 0.1}}])",
+                                R"([{"from": "v.y", "to": "motor.voltage"}, {"from": "v.y", "to": "tf.u"},
+                                    {"from": "motor.theta", "to": "log.u1"}, {"from": "tf.y", "to": "log.u2"}])",
+                                R"({"t_end": 5, "solver": "rk4", "max_step": 0.001})");
+  auto r = run_json(d);
+  const auto& tr = r.recorder.trace("log");
+  ASSERT_EQ(tr.t.size(), 50u);
+  for (std::size_t k = 0; k < tr.t.size(); ++k) EXPECT_NEAR(tr.rows[k][0], tr.rows[k][1], 1e-11) << "t = " << tr.t[k];
+  EXPECT_GT(tr.rows.back()[0], 4.0);  // the angle has moved: not a comparison of zeros
 }
 
 }  // namespace
