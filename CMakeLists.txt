@@ -76,7 +76,9 @@ target_compile_options(blockflow_blocks PRIVATE -fno-semantic-interposition)
 # The blocks' own headers are for the build tree (tests, benchmarks); none is installed.
 target_include_directories(blockflow_blocks PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/blocks>)
 target_link_libraries(blockflow_blocks PUBLIC blockflow_engine)
-set_target_properties(blockflow_blocks PROPERTIES VERSION ${PROJECT_VERSION} EXPORT_NAME blocks)
+# INSTALL_RPATH: the installed library finds libblockflow beside itself, also when a program
+# dlopen()s it or links it alone.
+set_target_properties(blockflow_blocks PROPERTIES VERSION ${PROJECT_VERSION} EXPORT_NAME blocks INSTALL_RPATH "$ORIGIN")
 
 # ---- command-line tool ----
 file(GLOB BLOCKFLOW_CLI_SOURCES CONFIGURE_DEPENDS tools/blockflow/*.cpp)

@@ -109,7 +109,7 @@ JSON
 out=$("$work/embed/build/embed" "$work/embed/ramp.json") || fail "embed ramp.json"
 [ "$out" = "log at t = 1.5: i.y = 3" ] || fail "embed printed: $out"
 "$work/embed/build/embed" "$work/example/wheel.json" 2>"$work/embed.err" && fail "embed ran a diagram of plugin blocks without the plugin"
-grep -q "block.type\|unknown" "$work/embed.err" || { cat "$work/embed.err"; fail "embed: no error for the plugin's block type"; }
+grep -q "error\[block.unknown_type\]" "$work/embed.err" || { cat "$work/embed.err"; fail "embed: no error for the plugin's block type"; }
 
 echo "docs/plugins.md steps 1-4 ran as written; CSV and error output as documented"
 echo "docs/plugins.md embedding example built and ran: $out"

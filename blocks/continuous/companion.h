@@ -45,10 +45,15 @@ struct Companion {
     r.d = b(0);
     r.c.resize(n);
     for (Eigen::Index i = 0; i < n; ++i) r.c(i) = b(n - i) - r.a(n - 1 - i) * r.d;
-    // Normalising by den_0 may overflow (den [1e-320, 1]): refuse it now, not as a NaN at t = 0.
-    if (!r.a.allFinite() || !r.c.allFinite() || !std::isfinite(r.d))
-      throw ParamError("den", "dividing the coefficients by den_0 = " + num(den(0)) +
-                                  " overflows; scale num and den so that den_0 is not so small");
+    // Normalising by den_0, or the products in c, may overflow (den [1e-320, 1], num [1e308]):
+    // refuse it now, not as a NaN at t = 0.
+    if (!r.a.allFinite())
+      throw ParamError("den", "dividing den by den_0 = " + num(den(0)) +
+                                  " overflows; scale den so that den_0 is not so small against the others");
+    if (!r.c.allFinite() || !std::isfinite(r.d))
+      throw ParamError("num", "num divided by den_0 = " + num(den(0)) +
+                                  ", or its products with den, overflow a double: num is too large for this den; "
+                                  "scale it down");
     return r;
   }
 

@@ -132,6 +132,10 @@ TEST_F(Cli, UsageErrorsAreListedLikeEveryOtherProblem) {
   EXPECT_NE(out.find("error[cli.usage] "), std::string::npos) << out;
   EXPECT_EQ(run_cli("-v frob x.json", &out), 2) << out;
   EXPECT_NE(out.find("error[cli.usage] unknown command 'frob'; the commands are: run, validate,"), std::string::npos) << out;
+  // A subcommand's option before the command: CLI11's own message, not "unknown command '2'".
+  EXPECT_EQ(run_cli("--t-end 2 run x.json", &out), 2) << out;
+  EXPECT_EQ(out.find("unknown command"), std::string::npos) << out;
+  EXPECT_NE(out.find("--t-end"), std::string::npos) << out;
 }
 
 // The one-line list shows each type's first sentence whole: an abbreviation such as "eq." does

@@ -178,10 +178,10 @@ TEST_F(Plugins, PluginsCommandListsTheGoodAndExplainsTheBad) {
 TEST_F(Plugins, BlocksCommandShowsPluginTypesAndTheirOwner) {
   std::string out;
   ASSERT_EQ(run_cli("blocks --plugin " + lib("testgood"), &out), 0) << out;
-  // The columns are as wide as the longest type name and category (discrete_transfer_function):
-  // name, category and first sentence each start at the same place on every line.
+  // The name column is as wide as the longest type name (discrete_transfer_function), the
+  // category column 11 wide (no category is longer): each column starts at one place.
   const std::string name_pad(std::string("discrete_transfer_function").size() - std::string("test_offset").size() + 1, ' ');
-  const std::string category_pad(std::string("continuous").size() + 1 - std::string("test").size() + 1, ' ');
+  const std::string category_pad(11 - std::string("test").size() + 1, ' ');
   EXPECT_NE(out.find("\ntest_offset" + name_pad + "test" + category_pad + "Adds a constant: y = u + offset.  [testgood]\n"),
             std::string::npos)
       << out;

@@ -185,7 +185,11 @@ TEST_F(RegressionCli, APerSignalToleranceForNoRecordedColumnFails) {
   std::string out;
   EXPECT_EQ(run_cli("test " + diagram(), &out), 1) << out;
   EXPECT_NE(out.find("test.signals: \"log.zz\" names no recorded column"), std::string::npos) << out;
-  // --update does not bless it either: nothing written, the diagram fails.
+  // --update does not bless it either, even when the trace has changed: nothing written, the
+  // diagram fails.
+  std::string c = changed();
+  c.insert(c.find("\"simulation\""), "\"test\": {\"signals\": {\"log.zz\": {\"atol\": 1}}},\n  ");
+  write(c);
   const auto written = fs::last_write_time(dir_ / "expected" / "lag" / "log.csv");
   EXPECT_EQ(run_cli("test --update " + diagram(), &out), 1) << out;
   EXPECT_NE(out.find("(not updated: the test settings are wrong)"), std::string::npos) << out;

@@ -94,6 +94,8 @@ TEST(TransferFunction, RejectsImproperAndZeroLeadingDenominator) {
   EXPECT_NE(m.find("nonzero leading coefficient"), std::string::npos) << m;
   m = expect_rejected(drive("1", R"({"num": [1], "den": [1e-320, 1]})"), "param.value", "/blocks/1/params/den");
   EXPECT_NE(m.find("overflows"), std::string::npos) << m;
+  m = expect_rejected(drive("1", R"({"num": [1e308], "den": [0.5]})"), "param.value", "/blocks/1/params/num");
+  EXPECT_NE(m.find("too large"), std::string::npos) << m;
 }
 
 // A static gain (den of degree 0) has no state: y = 3/2 u.
@@ -122,7 +124,7 @@ TEST(DiscreteTransferFunction, SecondOrderWithFeedthroughByHand) {
   for (std::size_t k = 0; k < y.size(); ++k) EXPECT_EQ(y[k], 2.0 - std::pow(0.5, static_cast<double>(k))) << k;
 }
 
-// The output is held between hits and 0 before the first (offset 0.05 s at a 0.02 s scope).
+// The output is held between hits and 0 before the first (offset 0.05 s, seen by a 0.025 s scope).
 TEST(DiscreteTransferFunction, HeldBetweenHitsAndZeroBeforeTheFirst) {
   const std::string d = diagram(R"([
       {"id": "c", "type": "constant", "params": {"value": 1}},

@@ -565,10 +565,13 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     // In the format of every other problem, so that scripts can read one format. A mistyped
     // command is named as such (CLI11 would only say that a subcommand is required).
+    // Only a word in the command's place (after nothing but -v), not the value of a misplaced
+    // option such as `--t-end 2 run`, whose own error CLI11 gives.
     std::string message = e.what();
     for (int i = 1; i < argc; ++i) {
       const std::string word = argv[i];
-      if (word.empty() || word[0] == '-') continue;
+      if (word == "-v" || word == "--verbose") continue;
+      if (word.empty() || word[0] == '-') break;
       std::string names;
       bool known = false;
       for (const auto* sub : app.get_subcommands({})) {
