@@ -7,6 +7,8 @@
 
 #include "blockflow/block.h"
 #include "blockflow/errors.h"
+#include "blockflow/params.h"
+#include "blockflow/sample_time.h"
 
 namespace blockflow::blocks {
 
@@ -43,6 +45,19 @@ inline void check_offset(double period, double offset) {
   if (offset >= period) {
     throw ParamError("offset", "expected offset < period (" + num(period) + " s), got " + num(offset) + " s");
   }
+}
+
+// The `offset` parameter every discrete block declares beside its `period` (whose text says
+// what the period is for, so each block writes that one itself).
+inline ParamSpec offset_param() {
+  return param("offset", ParamType::Number).def(0).unit("s").nonnegative().doc("time of the first hit, < period");
+}
+
+// A discrete block's sample time from its `period` and `offset` parameters, the offset checked.
+inline SampleTime discrete_sample_time(const Params& p) {
+  const double period = p.number("period"), offset = p.number("offset");
+  check_offset(period, offset);
+  return SampleTime::discrete(period, offset);
 }
 
 }  // namespace blockflow::blocks

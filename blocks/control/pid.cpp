@@ -19,7 +19,6 @@ Pid::Pid(const Params& p)
   if (p.has("upper")) upper_ = p.number("upper");
   if (lower_ && upper_ && *lower_ > *upper_)
     throw ParamError("upper", "expected upper >= lower (" + num(*lower_) + "), got " + num(*upper_));
-  check_offset(Tm_, p.number("offset"));
   if (error_input_) {
     add_input("error", 1);
   } else {
@@ -28,7 +27,7 @@ Pid::Pid(const Params& p)
   }
   add_output("u", 1);
   set_discrete_state_size(3);
-  set_sample_time(SampleTime::discrete(Tm_, p.number("offset")));
+  set_sample_time(discrete_sample_time(p));
 }
 
 Pid::Step Pid::step(const BlockContext& ctx) const {
@@ -75,7 +74,7 @@ void register_pid(Registry& registry) {
       param("Kd", ParamType::Number).def(0).unit("s").doc("derivative gain (seconds, times Kp's unit)"),
       param("Nf", ParamType::Number).def(0).unit("s").nonnegative().doc("derivative filter time constant; 0: none"),
       param("period", ParamType::Number).unit("s").positive().doc("sample period Tm"),
-      param("offset", ParamType::Number).def(0).unit("s").nonnegative().doc("first hit, < period"),
+      offset_param(),
       param("lower", ParamType::Number).optional().doc("lower output limit; absent: none"),
       param("upper", ParamType::Number).optional().doc("upper output limit; absent: none"),
       param("error_input", ParamType::Boolean).def(false).doc("read one input `error` instead of reference and measurement"),

@@ -9,14 +9,11 @@ namespace blockflow::blocks {
 
 DiscreteTransferFunction::DiscreteTransferFunction(const Params& params)
     : tf_(Companion::from(params.vector("num"), params.vector("den"))) {
-  const double period = params.number("period");
-  const double offset = params.number("offset");
-  check_offset(period, offset);
   add_input("u", 1);
   add_output("y", 1);
   set_discrete_state_size(tf_.order());
   if (tf_.d == 0.0) set_no_direct_feedthrough();
-  set_sample_time(SampleTime::discrete(period, offset));
+  set_sample_time(discrete_sample_time(params));
 }
 
 void DiscreteTransferFunction::output(const BlockContext& ctx) const {
@@ -46,7 +43,7 @@ void register_discrete_transfer_function(Registry& registry) {
       param("num", ParamType::Vector).def(1).doc("numerator coefficients, highest power of z first"),
       param("den", ParamType::Vector).doc("denominator coefficients, highest power of z first; den_0 != 0"),
       param("period", ParamType::Number).positive().unit("s").doc("sample period"),
-      param("offset", ParamType::Number).def(0).nonnegative().unit("s").doc("time of the first hit, < period"),
+      offset_param(),
   };
   info.factory = make_factory<DiscreteTransferFunction>();
   registry.add(std::move(info));

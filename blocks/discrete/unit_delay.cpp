@@ -8,15 +8,12 @@
 namespace blockflow::blocks {
 
 UnitDelay::UnitDelay(const Params& params) : initial_(params.vector("initial")) {
-  const double period = params.number("period");
-  const double offset = params.number("offset");
-  check_offset(period, offset);
   const int width = width_from_initial(initial_);
   add_input("u", width);
   add_output("y", width);
   if (width != kInheritWidth) set_discrete_state_size(width);
   set_no_direct_feedthrough();
-  set_sample_time(SampleTime::discrete(period, offset));
+  set_sample_time(discrete_sample_time(params));
 }
 
 void UnitDelay::resolve_widths(std::span<const int> input_widths) {
@@ -42,11 +39,7 @@ void register_unit_delay(Registry& registry) {
   info.inputs = {{"u", "n", "signal to delay"}};
   info.outputs = {{"y", "n", "u one sample ago"}};
   info.params = {param("period", ParamType::Number).positive().unit("s").doc("sample period"),
-                 param("offset", ParamType::Number)
-                     .def(0)
-                     .nonnegative()
-                     .unit("s")
-                     .doc("time of the first hit, < period"),
+                 offset_param(),
                  param("initial", ParamType::Vector)
                      .def(0)
                      .doc("output until the first sample has passed; one number applies to every element")};

@@ -8,12 +8,9 @@
 namespace blockflow::blocks {
 
 ZeroOrderHold::ZeroOrderHold(const Params& params) {
-  const double period = params.number("period");
-  const double offset = params.number("offset");
-  check_offset(period, offset);
   add_input("u");
   add_output("y");
-  set_sample_time(SampleTime::discrete(period, offset));
+  set_sample_time(discrete_sample_time(params));
 }
 
 void ZeroOrderHold::output(const BlockContext& ctx) const { ctx.out(0) = ctx.in(0); }
@@ -28,11 +25,7 @@ void register_zero_order_hold(Registry& registry) {
   info.inputs = {{"u", "n", "signal to sample"}};
   info.outputs = {{"y", "n", "u at the last hit"}};
   info.params = {param("period", ParamType::Number).positive().unit("s").doc("sample period"),
-                 param("offset", ParamType::Number)
-                     .def(0)
-                     .nonnegative()
-                     .unit("s")
-                     .doc("time of the first hit, < period")};
+                 offset_param()};
   info.factory = make_factory<ZeroOrderHold>();
   registry.add(std::move(info));
 }

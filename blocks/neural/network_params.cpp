@@ -38,7 +38,7 @@ std::vector<ParamSpec> network_param_specs(const Ranges& d, int default_M) {
           .doc("\"file.json#/json/pointer\" to an object {J, B, C} (J: N numbers, B: N rows of M, C: L rows of N); "
                "the file is relative to the diagram's folder. Replaces the random draw"),
       param("period", ParamType::Number).def(0.01).unit("s").positive().doc("sample period Tm"),
-      param("offset", ParamType::Number).def(0).unit("s").nonnegative().doc("first hit, < period"),
+      offset_param(),
   };
 }
 
@@ -49,9 +49,7 @@ NetworkParams read_network_params(const BlockConfig& config) {
   np.eta = p.number("eta");
   np.alpha = p.number("alpha");
   np.J_max = p.number("J_max");
-  np.period = p.number("period");
-  np.offset = p.number("offset");
-  check_offset(np.period, np.offset);
+  np.sample_time = discrete_sample_time(p);
   Ranges r{};
   range(p, "J_range", r.J_lo, r.J_hi);
   range(p, "B_range", r.B_lo, r.B_hi);

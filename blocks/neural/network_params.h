@@ -13,7 +13,7 @@ namespace blockflow::blocks::rtnn {
 struct NetworkParams {
   Shape shape;
   double eta = 0.01, alpha = 0.01, J_max = 0.999;
-  double period = 0.01, offset = 0.0;
+  SampleTime sample_time = SampleTime::discrete(0.01);  // from period and offset
   // The initial weights and zero momentum memories, laid out as a Net (2·weights() values).
   Eigen::VectorXd initial;
 };

@@ -94,7 +94,7 @@ RtnnController::RtnnController(const BlockConfig& config, double error_sign, boo
   if (learning_.has_learn) set_direct_feedthrough(2, 0, false);  // w(k) gates the learning at k+1
   set_discrete_state_size(at.state_size());
   set_work_size(at.work_size());
-  set_sample_time(SampleTime::discrete(np_.period, np_.offset));
+  set_sample_time(np_.sample_time);
 }
 
 void RtnnController::initialize(Vector, Vector xd0) const {

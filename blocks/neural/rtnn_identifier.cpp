@@ -130,7 +130,7 @@ RtnnIdentifier::RtnnIdentifier(const BlockConfig& config, bool specialised_kerne
   for (int o = 0; o < num_outputs(); ++o) set_direct_feedthrough(0, o, false);  // strictly proper in u
   set_discrete_state_size(at.state_size());
   set_work_size(at.work_size());
-  set_sample_time(SampleTime::discrete(np_.period, np_.offset));
+  set_sample_time(np_.sample_time);
 }
 
 void RtnnIdentifier::initialize(Vector, Vector xd0) const {

@@ -17,12 +17,11 @@ double slack(double t) { return 1e-9 * std::max(1.0, std::fabs(t)); }
 Mse::Mse(const Params& p)
     : from_(p.number("from")), to_(p.has("to") ? p.number("to") : std::numeric_limits<double>::infinity()) {
   if (!(from_ < to_)) throw ParamError("to", "expected to > from (" + num(from_) + " s), got " + num(to_) + " s");
-  check_offset(p.number("period"), p.number("offset"));
   add_input("reference", 1);
   add_input("output", 1);
   add_output("y", 1);
   set_discrete_state_size(3);
-  set_sample_time(SampleTime::discrete(p.number("period"), p.number("offset")));
+  set_sample_time(discrete_sample_time(p));
 }
 
 bool Mse::in_window(double t) const {
@@ -65,7 +64,7 @@ void register_mse(Registry& registry) {
   info.outputs = {{"y", "1", "running MSE% (percent)"}};
   info.params = {
       param("period", ParamType::Number).unit("s").positive().doc("sampling period of the metric"),
-      param("offset", ParamType::Number).def(0).unit("s").nonnegative().doc("first hit, < period"),
+      offset_param(),
       param("from", ParamType::Number).def(0).unit("s").doc("window start (included)"),
       param("to", ParamType::Number).optional().unit("s").doc("window end (excluded); absent: the end of the run"),
   };

@@ -186,14 +186,7 @@ Scope::Scope(const BlockConfig& config) {
   for (int i = 1; i <= n; ++i) add_input("u" + std::to_string(i));
   if (params.has("plots")) plots_ = parse_plots(params.json("plots"), config.id, plot_signals_given_);
 
-  if (params.has("period")) {
-    const double period = params.number("period");
-    const double offset = params.number("offset");
-    check_offset(period, offset);
-    set_sample_time(SampleTime::discrete(period, offset));
-  } else {
-    set_sample_time(SampleTime::continuous());
-  }
+  set_sample_time(params.has("period") ? discrete_sample_time(params) : SampleTime::continuous());
 }
 
 void Scope::resolve_widths(std::span<const int> input_widths) {
