@@ -22,16 +22,22 @@ void Backlash::initialize(Vector, Vector xd0) const {
   xd0[1] = 0.0;
 }
 
-Backlash::Play Backlash::play(double u, double y_prev) const {
+Backlash::Play Backlash::play(double u, double y_prev, double mode_prev) const {
   const double up = m_ * (u - CR_);
   const double dn = m_ * (u - CL_);
   if (up > y_prev) return {up, 1.0};   // eq. (17)
   if (dn < y_prev) return {dn, -1.0};  // eq. (18)
+  // Not moved, but still on the edge it was engaged on: still engaged. Without this tie rule
+  // every solver step's first stage, which sees u exactly where the step began, would read the
+  // gear as disengaged, and a motor fed `mode` would feel its load for only part of each step.
+  if (mode_prev > 0.0 && up == y_prev) return {y_prev, 1.0};
+  if (mode_prev < 0.0 && dn == y_prev) return {y_prev, -1.0};
   return {y_prev, 0.0};
 }
 
 void Backlash::output(const BlockContext& ctx) const {
-  const Play p = play(ctx.in_scalar(0), ctx.xd()[0]);
+  const ConstVector memory = ctx.xd();
+  const Play p = play(ctx.in_scalar(0), memory[0], memory[1]);
   ctx.out_scalar(0) = p.y;
   ctx.out_scalar(1) = p.mode;
 }
@@ -49,8 +55,10 @@ void register_backlash(Registry& registry) {
   info.category = "nonlinear";
   info.doc =
       "Gear backlash, the play operator: with up = m (u - CR) and dn = m (u - CL), y = up when up > y_prev (engaged moving up, mode +1), y = dn when dn < y_prev (engaged "
-      "moving down, mode -1), otherwise y holds y_prev (dead band, mode 0). `mode` says how y moved over the "
-      "last solver step, not whether the teeth touch: a gear at rest against an edge reports 0. The memory y_prev "
+      "moving down, mode -1), otherwise y holds y_prev (dead band, mode 0), except that a gear which has not moved but is still on the edge "
+      "it was engaged on (up = y_prev after mode +1, dn = y_prev after mode -1) keeps its mode: `mode` says which way "
+      "the driving side pushes the load, 0 once it has left the edge. This holds at every solver stage too, so a "
+      "dc_motor fed `mode` feels its load through the whole of each step. The memory (y_prev, mode) "
       "is updated after every accepted solver step (major step), as Simulink's and Xcos's are: the result does "
       "not depend on the control period but does depend on the solver's step, since a reversal of u between "
       "two steps is cut short (by about u''·h²/8; with dopri45 set max_step, which nothing else bounds). At "

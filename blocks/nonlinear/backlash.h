@@ -12,6 +12,8 @@
 //     eq. (17)  up > y_prev:  y = up, mode = +1
 //     eq. (18)  dn < y_prev:  y = dn, mode = -1
 //               otherwise:    y = y_prev, mode = 0     (held inside the dead band)
+//     tie rule: not moved but still on the edge engaged on (up = y_prev after mode +1, dn =
+//     y_prev after mode -1): the mode is kept
 //
 //   params: m (slope, > 0, default 1), CR (right edge, default 0.5), CL (left edge, < CR,
 //           default -0.5), initial (y at t = 0, default 0); CR and CL in the units of u
@@ -40,7 +42,7 @@ class Backlash final : public Block {
   struct Play {
     double y, mode;
   };
-  Play play(double u, double y_prev) const;
+  Play play(double u, double y_prev, double mode_prev) const;
   double m_, CR_, CL_, initial_;
 };
 

@@ -60,9 +60,9 @@ void register_dc_motor(Registry& registry) {
       "[current, omega, theta] start at 0; the outputs are states, so the motor breaks algebraic loops. With the "
       "defaults (JL = TL = 0) it is linear and has only the voltage input; with JL or TL set it also reads the "
       "gear's engagement s (+1 engaged moving up, -1 down, 0 in the dead band: a backlash block's mode output). "
-      "The engine does not locate the instants at which s switches (no zero-crossing detection): s is held over "
-      "each solver step, so with JL or TL set the results converge to first order in max_step only, and a motor "
-      "stalled against a load torque may chatter between modes. Baruch et al. (2005), eqs. 15-16, as corrected in SPEC S1.";
+      "s is read at every solver stage. The engine does not locate the instants at which s switches (no "
+      "zero-crossing detection), so with JL or TL set a step across a switch is only first-order accurate: the results "
+      "converge to first order in max_step, and a motor stalled against a load torque may chatter between modes. Baruch et al. (2005), eqs. 15-16, as corrected in SPEC S1.";
   info.inputs = {{"voltage", "1", "armature voltage e_a (V)"},
                  {"engagement", "1", "only when JL or TL is set: s in {-1, 0, +1}"}};
   info.outputs = {{"theta", "1", "rotor angle (rad)"}, {"omega", "1", "rotor speed (rad/s)"}, {"current", "1", "armature current (A)"}};
@@ -74,8 +74,8 @@ void register_dc_motor(Registry& registry) {
       param("Jm", ParamType::Number).def(0.068).unit("kg m^2").positive().doc("rotor inertia"),
       param("Bm", ParamType::Number).def(0.03475).unit("N m s/rad").nonnegative().doc("viscous friction"),
       param("gear_ratio", ParamType::Number).def(1).positive().doc("lambda = N1/N2"),
-      param("JL", ParamType::Number).def(0).unit("kg m^2").nonnegative().doc("load inertia seen through the gear, added while engaged"),
-      param("TL", ParamType::Number).def(0).unit("N m").doc("load torque, applied with the sign of the engagement"),
+      param("JL", ParamType::Number).def(0).unit("kg m^2").nonnegative().doc("load-side inertia; the motor feels lambda^2 JL while engaged (s != 0)"),
+      param("TL", ParamType::Number).def(0).unit("N m").doc("load-side torque; enters as lambda^2 TL s, so only while engaged and with its sign (eq. 16 scales it by lambda^2, as printed)"),
   };
   info.factory = make_factory<DcMotor>();
   registry.add(std::move(info));

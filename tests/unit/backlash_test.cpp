@@ -9,7 +9,8 @@
 
 // Gear backlash, the play operator of SPEC §S2 (Baruch et al. 2005, eqs. 17-18 corrected):
 //   up = m (u - CR), dn = m (u - CL);  up > y_prev: y = up, mode +1;
-//   dn < y_prev: y = dn, mode -1;  otherwise y = y_prev, mode 0.
+//   dn < y_prev: y = dn, mode -1;  otherwise y = y_prev, mode 0 -- except that a gear that has
+//   not moved but is still on the edge it was engaged on keeps its mode (the tie rule).
 // With m = 1 it is Simulink's Backlash block with dead-band width CR - CL.
 
 namespace {
@@ -25,7 +26,7 @@ struct Replayed {
 };
 Replayed replay_play(const std::vector<double>& u, double m, double CR, double CL, double initial) {
   Replayed r;
-  double memory = initial;
+  double memory = initial, last_mode = 0.0;
   for (double uk : u) {
     double mode = 0.0;
     if (m * (uk - CR) > memory) {  // the driving side pushes the load up
@@ -34,9 +35,12 @@ Replayed replay_play(const std::vector<double>& u, double m, double CR, double C
     } else if (m * (uk - CL) < memory) {  // ... or down
       memory = m * (uk - CL);
       mode = -1.0;
+    } else if ((last_mode > 0 && m * (uk - CR) == memory) || (last_mode < 0 && m * (uk - CL) == memory)) {
+      mode = last_mode;  // not moved, still against the same edge
     }
     r.y.push_back(memory);
     r.mode.push_back(mode);
+    last_mode = mode;
   }
   return r;
 }
@@ -262,6 +266,69 @@ TEST(Backlash, MemoryFollowsEverySolverStep) {
     gap = std::max(gap, std::fabs(yk - want.y[k]));
   }
   EXPECT_GT(gap, 1e-5);
+}
+
+// The tie rule: u = min(t, 2) drives a band CR = 0.5, CL = -0.5 from y_prev = 0. From t = 0.5 the
+// gear is engaged moving up (y = u - 0.5, mode +1); from t = 2 the driving side stops exactly
+// there (u = 2 at every step), still pressing on the edge: y stays 1.5 and mode stays +1. Without
+// the tie rule the mode would drop to 0 at the first step without motion.
+TEST(Backlash, StaysEngagedWhenTheDrivingSideStopsOnTheEdge) {
+  auto r = run_json(diagram(R"([
+      {"id": "clk", "type": "clock"},
+      {"id": "u", "type": "saturation", "params": {"lower": -10, "upper": 2}},
+      {"id": "b", "type": "backlash", "params": {"m": 1, "CR": 0.5, "CL": -0.5, "initial": 0}},
+      {"id": "log", "type": "scope"}])",
+                            R"([{"from": "clk.y", "to": "u.u"}, {"from": "u.y", "to": "b.u"}, {"from": "u.y", "to": "log.u1"},
+                                {"from": "b.y", "to": "log.u2"}, {"from": "b.mode", "to": "log.u3"}])",
+                            R"({"t_end": 4, "solver": "rk4", "max_step": 0.01})"));
+  const auto& tr = r.recorder.trace("log");
+  const auto y = tr.column("b.y"), mode = tr.column("b.mode");
+  int on_edge = 0;
+  for (std::size_t k = 0; k < tr.t.size(); ++k) {
+    const double t = tr.t[k];
+    if (t < 0.5 - 1e-9) {
+      EXPECT_EQ(y[k], 0.0) << "t = " << t;
+      EXPECT_EQ(mode[k], 0.0) << "t = " << t;
+    } else if (t > 0.5 + 1e-9 && t < 2.0 - 1e-9) {
+      EXPECT_NEAR(y[k], t - 0.5, 1e-12) << "t = " << t;
+      EXPECT_EQ(mode[k], 1.0) << "t = " << t;
+    } else if (t > 2.0 + 1e-9) {
+      EXPECT_EQ(y[k], 1.5) << "t = " << t;
+      EXPECT_EQ(mode[k], 1.0) << "t = " << t;
+      ++on_edge;
+    }
+  }
+  EXPECT_GT(on_edge, 190);
+}
+
+// A motor that drives its load through the gear (JL, TL set, the gear's mode fed back as the
+// engagement): under a constant 12 V the motor engages at once and keeps pushing the load up,
+// s = +1, so it settles where eqs. (15)-(16) have i' = w' = 0:
+//   w = (Ki e / Ra - lambda^2 TL) / (Ki Kb / Ra + Bm)  (the defaults, lambda = 1, TL = 0.3).
+// Every solver stage must see s = +1: when the first stage of each step read 0 (the gear had
+// not moved yet within the step), rk4 felt 5/6 of TL and settled at 3.2432 rad/s instead of
+// 3.1959, and dopri45 at yet another speed, whatever the step.
+TEST(Backlash, CoupledMotorFeelsItsLoadThroughEveryStage) {
+  const double Ra = 7.56, Kb = 3.475, Ki = 3.475, Bm = 0.03475, TL = 0.3, e = 12.0;
+  const double w_steady = (Ki * e / Ra - TL) / (Ki * Kb / Ra + Bm);
+  for (const char* sim : {R"({"t_end": 3, "solver": "rk4", "max_step": 0.001})",
+                          R"({"t_end": 3, "solver": "dopri45", "rtol": 1e-9, "atol": 1e-12})"}) {
+    auto r = run_json(diagram(R"([
+        {"id": "v", "type": "constant", "params": {"value": 12}},
+        {"id": "motor", "type": "dc_motor", "params": {"JL": 0.05, "TL": 0.3}},
+        {"id": "gear", "type": "backlash", "params": {"m": 1, "CR": 0.2, "CL": -0.2, "initial": 0}},
+        {"id": "log", "type": "scope", "params": {"period": 0.5}}])",
+                              R"([{"from": "v.y", "to": "motor.voltage"}, {"from": "motor.theta", "to": "gear.u"},
+                                  {"from": "gear.mode", "to": "motor.engagement"}, {"from": "motor.omega", "to": "log.u1"},
+                                  {"from": "gear.mode", "to": "log.u2"}])",
+                              sim));
+    const auto& tr = r.recorder.trace("log");
+    const auto w = tr.column("motor.omega"), mode = tr.column("gear.mode");
+    ASSERT_EQ(tr.t.size(), 6u) << sim;  // t = 0, 0.5, ..., 2.5 (a hit at t_end is not taken)
+    for (std::size_t k = 1; k < mode.size(); ++k) EXPECT_EQ(mode[k], 1.0) << sim << " t = " << tr.t[k];
+    // Settled: the slowest time constant is about (Jm + JL) / (Ki Kb / Ra + Bm) = 0.07 s.
+    EXPECT_NEAR(w.back(), w_steady, 1e-9) << sim;
+  }
 }
 
 // CL must lie below CR: equal or above is refused on CL.
