@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 
 #include "blockflow/diagram_builder.h"
 #include "blockflow/simulator.h"
@@ -150,6 +151,71 @@ TEST(Dopri45, LandsExactlyOnDiscreteHitsAndTEnd) {
     EXPECT_NEAR(tr.rows[k][0], std::exp(-0.5 * tr.t[k]), 1e-7);
   }
   EXPECT_EQ(sim.context().t, 3.05);
+}
+
+// Between hits 0.01 s apart with max_step 0.001, the grid times' rounding leaves the last step
+// of an interval 1e-12 relative short of the hit: a step may not stop there and leave a 1e-15 s
+// sliver to go. Every major step (recorded by a probe at every step) is at least min_step long.
+TEST(Dopri45, TakesNoSliverStepBeforeAHit) {
+  Eigen::MatrixXd A(1, 1);
+  A << -0.5;
+  Eigen::VectorXd x0(1);
+  x0 << 1.0;
+  DiagramBuilder b;
+  b.add_block("ode", std::make_unique<LinearOde>(A, x0));
+  b.add_block("ticks", std::make_unique<Probe>(SampleTime::discrete(0.01)));
+  b.add_block("every", std::make_unique<Probe>(SampleTime::continuous()));
+  b.connect("ode.y", "ticks.u");
+  b.connect("ode.y", "every.u");
+  auto d = b.build();
+  SimulationSettings s;
+  s.solver = "dopri45";
+  s.t_end = 3.2;
+  s.max_step = 0.001;
+  Simulator sim(*d, s);
+  MemoryRecorder rec;
+  sim.add_observer(&rec);
+  sim.run();
+  const auto& tr = rec.trace("every");
+  ASSERT_GT(tr.t.size(), 3200u);
+  const double min_step = 1e-12 * 3.2;  // the default
+  double shortest = 1.0;
+  for (std::size_t k = 1; k < tr.t.size(); ++k) shortest = std::min(shortest, tr.t[k] - tr.t[k - 1]);
+  EXPECT_GE(shortest, min_step);
+  EXPECT_EQ(rec.trace("ticks").t.size(), 320u);  // 0, 0.01, ..., 3.19: every hit still taken
+}
+
+// x' = 1e200 from 0: x(t) = 1e200 t. The starting step's norms overflow (f / scale ~ 1e209);
+// the step must start small, not at 0 (which was accepted with an error of 0 and never moved t),
+// and grow. The same with atol = 1e-300, where f / scale overflows from f = 1e9 on.
+TEST(Dopri45, HugeDerivativesStillAdvance) {
+  class Rate : public Block {
+   public:
+    explicit Rate(double r) : r_(r) {
+      add_output("y", 1);
+      set_continuous_state_size(1);
+      set_sample_time(SampleTime::continuous());
+    }
+    void output(const BlockContext& c) const override { c.out(0) = c.x(); }
+    void derivatives(const BlockContext&, Vector xdot) const override { xdot[0] = r_; }
+
+   private:
+    double r_;
+  };
+  for (const auto& [rate, atol] : {std::pair{1e200, 1e-9}, std::pair{1e10, 1e-300}}) {
+    DiagramBuilder b;
+    b.add_block("x", std::make_unique<Rate>(rate));
+    auto d = b.build();
+    SimulationSettings s;
+    s.solver = "dopri45";
+    s.t_end = 1.0;
+    s.atol = atol;
+    Simulator sim(*d, s);
+    sim.run();
+    EXPECT_EQ(sim.context().t, 1.0);
+    EXPECT_NEAR(sim.context().x[0] / rate, 1.0, 1e-12) << rate;
+    EXPECT_LT(sim.steps(), 1000) << rate;  // from min_step up by 5x a step: about 70
+  }
 }
 
 TEST(Dopri45, FailsWithAClearErrorBelowMinStep) {

@@ -29,21 +29,33 @@ void DormandPrince::resize(int n) {
   for (Eigen::VectorXd* v : {&k1_, &k2_, &k3_, &k4_, &k5_, &k6_, &k7_, &y_, &x5_, &err_}) v->setZero(n);
 }
 
+namespace {
+// sqrt(mean(r_i^2)) without overflow or underflow in the squares: scaled by the largest |r_i|.
+// Infinite when an r_i is.
+double rms(const Eigen::ArrayXd& r) {
+  const double big = r.abs().maxCoeff();
+  if (!(big > 0.0) || !std::isfinite(big)) return big;
+  return big * std::sqrt((r / big).square().mean());
+}
+}  // namespace
+
 // Hairer's starting step (Solving ODEs I, II.4): h0 = 0.01 ||x|| / ||f(x)||, refined by one
-// Euler step's estimate of the second derivative.
+// Euler step's estimate of the second derivative. Never below min_step: a derivative too large
+// for the tolerances (the norms overflow) starts at min_step, and the error test decides.
 double DormandPrince::initial_step(OdeSystem& f, double t, const Eigen::VectorXd& x) {
   const Eigen::ArrayXd scale = atol_ + rtol_ * x.array().abs();
   f.derivatives(t, x, k1_);
-  const double d0 = std::sqrt((x.array() / scale).square().mean());
-  const double d1 = std::sqrt((k1_.array() / scale).square().mean());
+  const double d0 = rms(x.array() / scale);
+  const double d1 = rms(k1_.array() / scale);
   double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
-  h0 = std::min(h0, max_step_);
+  h0 = std::max(std::min(h0, max_step_), min_step_);
   y_ = x + h0 * k1_;
   f.derivatives(t + h0, y_, k2_);
-  const double d2 = std::sqrt(((k2_ - k1_).array() / scale).square().mean()) / h0;
+  const double d2 = rms((k2_ - k1_).array() / scale) / h0;
   const double m = std::max(d1, d2);
   const double h1 = m <= 1e-15 ? std::max(1e-6, h0 * 1e-3) : std::pow(0.01 / m, 1.0 / 5.0);
-  return std::min({100 * h0, h1, max_step_});
+  const double h = std::min({100 * h0, h1, max_step_});
+  return h >= min_step_ ? h : min_step_;  // also when h is NaN (a NaN derivative)
 }
 
 double DormandPrince::step(OdeSystem& f, double t, double t_target, Eigen::VectorXd& x) {
@@ -56,9 +68,17 @@ double DormandPrince::step(OdeSystem& f, double t, double t_target, Eigen::Vecto
   while (true) {
     double h = std::min(h_, max_step_);
     bool lands = false;
-    if (h >= remaining * (1.0 - 1e-12)) {
+    // Within min_step of the target, this step lands on it: no sliver step (the rounding of
+    // t + h can leave 1e-15 s to go) is taken after it.
+    if (h >= remaining * (1.0 - 1e-12) || remaining - h < min_step_) {
       h = remaining;
       lands = true;
+    } else if (!(t + h > t)) {
+      std::ostringstream os;
+      os.precision(17);
+      os << "dopri45's step " << h << " s no longer moves t = " << t
+         << " s (below its resolution); raise min_step, or loosen the tolerances";
+      throw RunError("solver.min_step", os.str());
     }
     f.derivatives(t, x, k1_);
     y_ = x + h * (a21 * k1_);
