@@ -5,6 +5,8 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <fcntl.h>
+#include <unistd.h>
 #include <system_error>
 #include <stdexcept>
 
@@ -58,6 +60,34 @@ std::string os_reason(int err) { return std::error_code(err, std::generic_catego
 
 PendingFile::PendingFile(std::filesystem::path path) : path_(std::move(path)), temp_(path_.string() + ".tmp") {}
 
+namespace {
+// Creates a new temporary file beside `path` for writing: "<path>.<pid>.tmp" (or
+// "<path>.<pid>-<n>.tmp" when that exists). It is made with O_EXCL and O_NOFOLLOW, so it is
+// always a new regular file of this process: never a file, FIFO or symbolic link that was there
+// before (a link would send the rows elsewhere, a FIFO would block), nor another run's
+// temporary file when two runs write one folder.
+std::FILE* create_temp(const std::filesystem::path& path, std::filesystem::path& temp) {
+  const std::string stem = path.string() + "." + std::to_string(static_cast<long>(::getpid()));
+  for (int n = 0; n < 100; ++n) {
+    temp = stem + (n == 0 ? "" : "-" + std::to_string(n)) + ".tmp";
+    const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+    if (fd >= 0) {
+      std::FILE* fp = ::fdopen(fd, "wb");
+      if (!fp) {
+        const int err = errno;
+        ::close(fd);
+        ::unlink(temp.c_str());
+        errno = err;
+      }
+      return fp;
+    }
+    if (errno != EEXIST) return nullptr;
+  }
+  errno = EEXIST;
+  return nullptr;
+}
+}  // namespace
+
 PendingFile::PendingFile(PendingFile&& other) noexcept
     : path_(std::move(other.path_)), temp_(std::move(other.temp_)), fp_(other.fp_), temp_exists_(other.temp_exists_),
       error_(other.error_) {
@@ -69,7 +99,7 @@ void PendingFile::open(std::size_t buffer_bytes) {
   std::error_code ec;
   if (std::filesystem::is_directory(std::filesystem::symlink_status(path_, ec)))
     throw RunError("output.io", "cannot write " + path_.string() + ": it is a folder");
-  fp_ = std::fopen(temp_.c_str(), "wb");
+  fp_ = create_temp(path_, temp_);
   if (!fp_) throw RunError("output.io", "cannot write " + temp_.string() + ": " + os_reason(errno));
   temp_exists_ = true;
   if (buffer_bytes > 0) std::setvbuf(fp_, nullptr, _IOFBF, buffer_bytes);
@@ -184,7 +214,13 @@ void CsvObserver::on_record(int recorder, double t, std::span<const double> row)
     put(v);
   }
   line_ += '\n';
-  files_[recorder].write(line_.data(), line_.size());
+  PendingFile& f = files_[recorder];
+  f.write(line_.data(), line_.size());
+  // A full disk stops the run at once (the C library reports the failure when its buffer is
+  // written out), rather than simulating on to the end for rows that cannot be kept.
+  if (f.error() != 0)
+    throw RunError("output.io", "writing " + f.temp_path().string() + " failed: " + os_reason(f.error()) +
+                                    "; the run stops here and no CSV file in " + dir_.string() + " is replaced");
 }
 
 void CsvObserver::commit(const std::function<void()>& before_renaming) {

@@ -43,7 +43,9 @@ const char* kTwoScopes = R"({
 })";
 
 // When one scope's file cannot be opened, the other scopes' files of the previous run are kept
-// as they were: nothing ran, so nothing is replaced, and no temporary file is left.
+// as they were: nothing ran, so nothing is replaced, and no temporary file is left. The failure
+// is made by letting the process open too few files (ulimit -n): the smallest limit at which the
+// first scope's temporary file opens and the second's does not (EMFILE).
 TEST_F(CliOutput, AnOutputThatCannotBeOpenedReplacesNoOtherFile) {
   const auto d = write("two.json", kTwoScopes);
   const fs::path out = dir_ / "out";
@@ -51,18 +53,43 @@ TEST_F(CliOutput, AnOutputThatCannotBeOpenedReplacesNoOtherFile) {
   const std::string fast = slurp(out / "fast_log.csv"), slow = slurp(out / "slow_log.csv"),
                     summary = slurp(out / "summary.json");
   ASSERT_GT(fast.size(), 1000u);
-  fs::create_directory(out / "slow_log.csv.tmp");  // in the way of slow_log's temporary file
-  std::string text;
-  EXPECT_EQ(run_cli("run " + d + " --set K=2 --out " + out.string(), &text), 3) << text;
-  EXPECT_NE(text.find("error[output.io] cannot write " + (out / "slow_log.csv.tmp").string() + ": Is a directory"),
-            std::string::npos)
-      << text;
-  EXPECT_NE(text.find("nothing was run"), std::string::npos) << text;
+  bool seen = false;
+  for (int n = 4; n <= 64 && !seen; ++n) {
+    std::string text;
+    // In a subshell, so that the shell's own redirection of stderr is made before the limit.
+    const int code = run_shell("(ulimit -n " + std::to_string(n) + "; " + std::string(BLOCKFLOW_CLI) + " run " + d +
+                                   " --set K=2 --out " + out.string() + ")",
+                               &text);
+    if (text.find("error[output.io] cannot write " + (out / "slow_log.csv.").string()) == std::string::npos) continue;
+    seen = true;
+    EXPECT_EQ(code, 3) << text;
+    EXPECT_NE(text.find("Too many open files"), std::string::npos) << text;
+    EXPECT_NE(text.find("nothing was run"), std::string::npos) << text;
+  }
+  ASSERT_TRUE(seen) << "no file limit made the second scope's file fail";
   EXPECT_EQ(slurp(out / "fast_log.csv"), fast);
   EXPECT_EQ(slurp(out / "slow_log.csv"), slow);
   EXPECT_EQ(slurp(out / "summary.json"), summary);
-  EXPECT_EQ(temps(out), std::vector<std::string>{"slow_log.csv.tmp"});  // only the folder made above
-  EXPECT_TRUE(fs::is_directory(out / "slow_log.csv.tmp"));               // which is left alone
+  EXPECT_TRUE(temps(out).empty()) << ::testing::PrintToString(temps(out));
+}
+
+// Temporary files are always new files of the run: a symbolic link or a FIFO planted under the
+// old fixed temporary names (log.csv.tmp) is not written through (the link's target is left as
+// it was) and does not block the run.
+TEST_F(CliOutput, PlantedTemporaryFilesAreNotUsed) {
+  const auto d = write("two.json", kTwoScopes);
+  const fs::path out = dir_ / "out";
+  fs::create_directories(out);
+  const std::string victim = write("victim.txt", "keep me\n");
+  fs::create_symlink(victim, out / "fast_log.csv.tmp");
+  ASSERT_EQ(run_shell("mkfifo " + (out / "slow_log.csv.tmp").string()), 0);
+  std::string text;
+  EXPECT_EQ(run_shell("timeout 20 " + std::string(BLOCKFLOW_CLI) + " run -q " + d + " --out " + out.string(), &text), 0) << text;
+  EXPECT_EQ(slurp(victim), "keep me\n");
+  EXPECT_GT(slurp(out / "fast_log.csv").size(), 1000u);
+  EXPECT_FALSE(fs::is_symlink(out / "fast_log.csv"));
+  // Only the planted names are left; the run's own temporary files are gone.
+  EXPECT_EQ(temps(out), (std::vector<std::string>{"fast_log.csv.tmp", "slow_log.csv.tmp"}));
 }
 
 // A folder where log.csv or summary.json goes is found before the run, and no .tmp is left.
@@ -82,38 +109,98 @@ TEST_F(CliOutput, AFolderInPlaceOfAnOutputFileIsAnErrorBeforeTheRunAndLeavesNoTm
   }
 }
 
-// A full disk (a temporary file that is /dev/full): the previous run's files are kept, the error
-// names the file and the reason, and the temporary file is removed.
+// A full disk, made with the shell's file-size limit (ulimit -f, in 512-byte blocks; SIGXFSZ
+// ignored, so a write past it fails with EFBIG as one on a full disk fails with ENOSPC). The
+// previous run's files are kept, the error names the file and the reason, and no temporary file
+// is left.
+std::string limited(int blocks, const std::string& args) {
+  return "(trap '' XFSZ; ulimit -f " + std::to_string(blocks) + "; " + std::string(BLOCKFLOW_CLI) + " " + args + ")";
+}
+
 TEST_F(CliOutput, AFullDiskKeepsThePreviousFilesAndLeavesNoTmp) {
-  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
   const auto d = write("two.json", kTwoScopes);
   const fs::path out = dir_ / "out";
   ASSERT_EQ(run_cli("run " + d + " -q --out " + out.string()), 0);
   const std::string fast = slurp(out / "fast_log.csv"), slow = slurp(out / "slow_log.csv"),
                     summary = slurp(out / "summary.json");
-
-  fs::create_symlink("/dev/full", out / "fast_log.csv.tmp");
+  ASSERT_GT(fast.size(), 4096u);  // over the limit below; slow_log.csv is under it
+  ASSERT_LT(slow.size(), 4096u);
   std::string text;
-  EXPECT_EQ(run_cli("run " + d + " --set K=2 --out " + out.string(), &text), 3) << text;
-  EXPECT_NE(text.find("error[output.io] writing " + (out / "fast_log.csv.tmp").string() + " failed: No space left on device"),
-            std::string::npos)
-      << text;
+  EXPECT_EQ(run_shell(limited(8, "run " + d + " --set K=2 --out " + out.string()), &text), 3) << text;
+  EXPECT_NE(text.find("error[output.io] writing " + (out / "fast_log.csv.").string()), std::string::npos) << text;
+  EXPECT_NE(text.find("failed: File too large"), std::string::npos) << text;
   EXPECT_EQ(slurp(out / "fast_log.csv"), fast);
   EXPECT_EQ(slurp(out / "slow_log.csv"), slow);  // not replaced either: the run's files go in together
   EXPECT_EQ(slurp(out / "summary.json"), summary);
   EXPECT_TRUE(temps(out).empty()) << ::testing::PrintToString(temps(out));
+}
 
-  // summary.json goes last, after the new CSVs are in: when it cannot be written, the earlier
-  // run's summary is not left beside this run's CSVs.
-  fs::create_symlink("/dev/full", out / "summary.json.tmp");
-  EXPECT_EQ(run_cli("run " + d + " --set K=2 --out " + out.string(), &text), 3) << text;
-  EXPECT_NE(text.find("error[output.io] writing " + (out / "summary.json.tmp").string() + " failed: No space left on device"),
-            std::string::npos)
-      << text;
+// summary.json goes last, after the new CSVs are in: when it cannot be written, the earlier
+// run's summary is not left beside this run's CSVs. A run of one row per scope (CSV files of a
+// few bytes) from a file with a 200-character name, so that summary.json (which names the
+// source) is over the 512-byte limit and the CSVs are under it.
+TEST_F(CliOutput, ASummaryThatCannotBeWrittenLeavesNoEarlierSummaryBesideTheNewCsvs) {
+  std::string text_of_diagram = kTwoScopes;
+  const std::string from = "\"t_end\": 2.0";
+  ASSERT_NE(text_of_diagram.find(from), std::string::npos);
+  text_of_diagram.replace(text_of_diagram.find(from), from.size(), "\"t_end\": 0.01");
+  const auto d = write(std::string(200, 'd') + ".json", text_of_diagram);
+  const fs::path out = dir_ / "out";
+  ASSERT_EQ(run_cli("run " + d + " -q --out " + out.string()), 0);
+  ASSERT_GT(slurp(out / "summary.json").size(), 600u);
+  ASSERT_LT(slurp(out / "fast_log.csv").size(), 100u);
+  const std::string fast = slurp(out / "fast_log.csv");
+  std::string text;
+  EXPECT_EQ(run_shell(limited(1, "run " + d + " --set K=2 --out " + out.string()), &text), 3) << text;
+  EXPECT_NE(text.find("error[output.io] writing " + (out / "summary.json.").string()), std::string::npos) << text;
   EXPECT_NE(text.find("the CSV files in " + out.string() + "/ are this run's; it has no summary.json"), std::string::npos) << text;
   EXPECT_FALSE(fs::exists(out / "summary.json"));
-  EXPECT_NE(slurp(out / "fast_log.csv"), fast);  // K = 2
+  EXPECT_TRUE(fs::exists(out / "fast_log.csv"));
   EXPECT_TRUE(temps(out).empty()) << ::testing::PrintToString(temps(out));
+}
+
+// A write that fails while time runs stops the run at once instead of simulating to the end: a
+// run of 1e9 steps whose CSV passes the limit after a few thousand rows ends within the timeout,
+// with output.io, and replaces nothing.
+TEST_F(CliOutput, AFullDiskStopsTheRunAtOnce) {
+  std::string text_of_diagram = kTwoScopes;
+  const std::string from = "\"t_end\": 2.0";
+  text_of_diagram.replace(text_of_diagram.find(from), from.size(), "\"t_end\": 2e6");
+  const auto d = write("long.json", text_of_diagram);
+  const fs::path out = dir_ / "out";
+  std::string text;
+  EXPECT_EQ(run_shell("timeout 60 sh -c \"" + limited(200, "run " + d + " --out " + out.string()) + "\"", &text), 3) << text;
+  EXPECT_NE(text.find("the run stops here and no CSV file in " + out.string() + " is replaced"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(out / "fast_log.csv"));
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+  EXPECT_TRUE(temps(out).empty()) << ::testing::PrintToString(temps(out));
+}
+
+// One run at a time writes a folder: while a long run holds it, a second is refused before it
+// simulates anything (output.busy, exit 3) and changes nothing; the first one is unaffected.
+TEST_F(CliOutput, ASecondRunIntoAFolderInUseIsRefused) {
+  std::string text_of_diagram = kTwoScopes;
+  const std::string from = "\"t_end\": 2.0";
+  text_of_diagram.replace(text_of_diagram.find(from), from.size(), "\"t_end\": 2e6");
+  const auto d = write("long.json", text_of_diagram);
+  const fs::path out = dir_ / "out";
+  std::string pid;
+  ASSERT_EQ(run_shell(std::string(BLOCKFLOW_CLI) + " run -q --no-plots " + d + " --out " + out.string() +
+                          " > /dev/null 2>&1 & echo $!",
+                      &pid),
+            0);
+  for (int i = 0; i < 200 && temps(out).size() < 3; ++i) run_shell("sleep 0.05");
+  ASSERT_EQ(temps(out).size(), 3u) << "the first run did not start";
+  std::string text;
+  EXPECT_EQ(run_cli("run " + d + " --out " + out.string(), &text), 3) << text;
+  EXPECT_NE(text.find("error[output.busy] cannot write to " + out.string() + ": another blockflow run is writing to it"),
+            std::string::npos)
+      << text;
+  EXPECT_EQ(temps(out).size(), 3u);  // the first run's, untouched
+  run_shell("kill -INT " + pid);     // it stops after its current step and keeps its rows
+  for (int i = 0; i < 200 && !fs::exists(out / "summary.json"); ++i) run_shell("sleep 0.05");
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+  EXPECT_NE(slurp(out / "summary.json").find("\"completed\": false"), std::string::npos);
 }
 
 // --out that is a file, lies under a file, or cannot be made (/proc): exit 3 before anything runs,

@@ -229,7 +229,7 @@ TEST(CliSignals, SigtermKeepsEveryFinishedRow) {
   auto summary = nlohmann::json::parse(sj);
   EXPECT_FALSE(summary["completed"].get<bool>());
   EXPECT_NEAR(summary["t_reached"].get<double>(), last_t, 0.0100001);
-  EXPECT_FALSE(fs::exists(dir / "out" / "log.csv.tmp"));
+  for (const auto& e : fs::directory_iterator(dir / "out")) EXPECT_NE(e.path().extension(), ".tmp") << e.path();
   fs::remove_all(dir);
 }
 

@@ -222,6 +222,27 @@ TEST_F(RegressionCli, UpdateSaysWhatChanged) {
   EXPECT_EQ(fs::last_write_time(dir_ / "expected" / "lag" / "log.csv"), written);  // not rewritten
 }
 
+// --update never deletes a file: with the goldens in the diagram's own folder ("golden": "."),
+// a CSV file of the user's beside it is named and left as it was, and the goldens still pass.
+TEST_F(RegressionCli, UpdateLeavesOtherCsvFilesInPlace) {
+  std::string s = original_;
+  const std::string key = "\"simulation\": {";
+  ASSERT_NE(s.find(key), std::string::npos);
+  s.replace(s.find(key), key.size(), "\"test\": {\"golden\": \".\"}, " + key);
+  write(s);
+  const std::string mine = "t,x\n0,1\n";
+  std::ofstream(dir_ / "measurements.csv") << mine;
+  std::string out;
+  ASSERT_EQ(run_cli("test --update " + diagram(), &out), 0) << out;
+  EXPECT_NE(out.find("left " + (dir_ / "." / "measurements.csv").string() + " in place"), std::string::npos) << out;
+  std::ifstream in(dir_ / "measurements.csv");
+  std::ostringstream back;
+  back << in.rdbuf();
+  EXPECT_EQ(back.str(), mine);
+  EXPECT_TRUE(fs::exists(dir_ / "log.csv"));
+  EXPECT_EQ(run_cli("test " + diagram(), &out), 0) << out;
+}
+
 // `expect` is a requirement written by hand: --update does not bless a run that misses it.
 TEST_F(RegressionCli, UpdateDoesNotBlessARunThatMissesAnExpectation) {
   ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);

@@ -7,6 +7,8 @@
 //   blockflow sweep D --values NAME=V1,V2,... [-j N] [--json]
 // run, validate, blocks and graph take --plugin PATH (repeatable) to load plugin libraries.
 // Exit codes: 0 success; 2 invalid diagram or usage; 3 failure during the run.
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -63,7 +65,38 @@ void set_plot_signal_handler(bool on) {
   sa.sa_flags = 0;
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGHUP, &sa, nullptr);  // the terminal closed
 }
+
+// Holds an exclusive lock on the output folder for the run's lifetime: a second run into the
+// same folder is refused rather than mixing its files with this one's. The lock is the
+// kernel's (flock on the folder itself), so it ends with the process, however that ends.
+class FolderLock {
+ public:
+  explicit FolderLock(const std::filesystem::path& dir) {
+    fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd_ < 0) {
+      why_ = bf::os_reason(errno);
+      return;
+    }
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      why_ = errno == EWOULDBLOCK ? "another blockflow run is writing to it" : bf::os_reason(errno);
+      ::close(fd_);
+      fd_ = -1;
+    }
+  }
+  ~FolderLock() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+  bool held() const { return fd_ >= 0; }
+  const std::string& why() const { return why_; }
+
+ private:
+  int fd_ = -1;
+  std::string why_;
+};
 
 void print_diagnostics(const bf::DiagramError& e, const std::string& source) {
   for (const auto& d : e.diagnostics()) std::fprintf(stderr, "%s\n", d.format().c_str());
@@ -179,8 +212,11 @@ int cmd_run(const Common& c, const std::string& out_opt, bool quiet, bool no_plo
   // disk replaced.
   bf::CsvObserver csv(out);
   bf::PendingFile summary_file(out / "summary.json");
+  std::unique_ptr<FolderLock> lock;
   try {
-    csv.open(*diagram);
+    csv.open(*diagram);  // makes the folder
+    lock = std::make_unique<FolderLock>(out);
+    if (!lock->held()) throw bf::RunError("output.busy", "cannot write to " + out.string() + ": " + lock->why());
     summary_file.open();
   } catch (const bf::RunError& e) {
     csv.discard();
@@ -209,6 +245,7 @@ int cmd_run(const Common& c, const std::string& out_opt, bool quiet, bool no_plo
   g_running = sim.get();
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  std::signal(SIGHUP, on_signal);
   std::string error;
   int code = kExitOk;
   try {
@@ -230,6 +267,7 @@ int cmd_run(const Common& c, const std::string& out_opt, bool quiet, bool no_plo
   g_running = nullptr;
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
+  std::signal(SIGHUP, SIG_DFL);
   const double wall_s = wall();
   if (progress_shown) std::fprintf(stderr, "\r%60s\r", "");
 
@@ -278,12 +316,20 @@ int cmd_run(const Common& c, const std::string& out_opt, bool quiet, bool no_plo
   set_plot_signal_handler(true);
   summary["plots"] = bf::cli::make_plots(plot_jobs, out, spec.name, {!no_plots, code == kExitOk}, &g_plot_stop);
   set_plot_signal_handler(false);
+  // Interrupted while drawing: the run is complete and kept, but not every plot is drawn.
+  const bool plots_interrupted = g_plot_stop && code == kExitOk;
+  if (plots_interrupted) summary["error"] = "interrupted while drawing the plots";
   try {
     commit_text(summary_file, summary.dump(2) + "\n");
   } catch (const bf::RunError& e) {
     if (!error.empty()) std::fprintf(stderr, "%s\n", error.c_str());
     std::fprintf(stderr, "%s\n", e.format().c_str());
     std::fprintf(stderr, "blockflow: the CSV files in %s/ are this run's; it has no summary.json\n", out.string().c_str());
+    return kExitRun;
+  }
+  if (plots_interrupted) {
+    std::fprintf(stderr, "blockflow: interrupted while drawing the plots; the run is complete and its CSV files are in %s/ "
+                         "(summary.json's \"plots\" says which plots were drawn)\n", out.string().c_str());
     return kExitRun;
   }
   if (code != kExitOk) {
@@ -588,14 +634,23 @@ int main(int argc, char** argv) {
   logger->set_pattern("[%n] %v");
   spdlog::set_default_logger(logger);
   spdlog::set_level(verbose ? spdlog::level::debug : spdlog::level::warn);
+  // A closed pipe on standard output is an error to report, not a signal that kills the run
+  // before it removes its temporary files.
+  std::signal(SIGPIPE, SIG_IGN);
+  // What a command printed must have reached standard output (`blockflow graph D > /dev/full`).
+  const auto stdout_checked = [](int code) {
+    if (std::fflush(stdout) == 0 && !std::ferror(stdout)) return code;
+    std::fprintf(stderr, "error[output.io] writing to standard output failed: %s\n", bf::os_reason(errno ? errno : EIO).c_str());
+    return code == kExitOk ? kExitRun : code;
+  };
   try {
-    if (*run) return cmd_run(run_c, out, quiet, no_plots);
-    if (*validate) return cmd_validate(val_c);
-    if (*blocks) return cmd_blocks(type, markdown, blocks_plugins);
-    if (*plugins) return cmd_plugins(plugin_paths);
-    if (*graph) return cmd_graph(graph_c);
-    if (app.got_subcommand("test")) return bf::cli::run_test_command(test_options);
-    if (app.got_subcommand("sweep")) return bf::cli::run_sweep_command(sweep_options);
+    if (*run) return stdout_checked(cmd_run(run_c, out, quiet, no_plots));
+    if (*validate) return stdout_checked(cmd_validate(val_c));
+    if (*blocks) return stdout_checked(cmd_blocks(type, markdown, blocks_plugins));
+    if (*plugins) return stdout_checked(cmd_plugins(plugin_paths));
+    if (*graph) return stdout_checked(cmd_graph(graph_c));
+    if (app.got_subcommand("test")) return stdout_checked(bf::cli::run_test_command(test_options));
+    if (app.got_subcommand("sweep")) return stdout_checked(bf::cli::run_sweep_command(sweep_options));
   } catch (const bf::DiagramError& e) {
     print_diagnostics(e, "");
     return kExitInvalid;

@@ -161,14 +161,13 @@ Outcome test_one(const fs::path& file, bool update) {
         kept.push_back(golden.filename().string());
         body = "  " + what + " " + golden.string() + " (" + std::to_string(actual.t.size()) + " rows)\n" + body;
       }
+      // Other CSV files in the folder are named, never removed: the folder may be shared, or
+      // hold the user's own files ("golden": "."), and a comparison never reads them.
       std::error_code ec;
       if (fs::is_directory(config.golden_dir, ec))
         for (const auto& e : fs::directory_iterator(config.golden_dir, ec))
-          if (e.path().extension() == ".csv" && std::find(kept.begin(), kept.end(), e.path().filename().string()) == kept.end()) {
-            fs::remove(e.path(), ec);
-            o.changed = true;
-            body += "  removed " + e.path().string() + " (no scope of that name any more)\n";
-          }
+          if (e.path().extension() == ".csv" && std::find(kept.begin(), kept.end(), e.path().filename().string()) == kept.end())
+            body += "  left " + e.path().string() + " in place (no scope of this diagram writes it; delete it if it is an old golden)\n";
       o.ok = true;
       o.text = (o.changed ? "UPDATED " : "UNCHANGED ") + label + "\n" + body;
       return o;

@@ -42,8 +42,9 @@ class MemoryRecorder : public Observer {
   std::vector<Trace> traces_;
 };
 
-// A file written as "<path>.tmp" and renamed onto <path> only when it is complete, so that a
-// failure never leaves a half-written file where a complete one was. open() refuses a folder
+// A file written as "<path>.<pid>.tmp" (always a new file of this process: never a file, FIFO or
+// link that was there) and renamed onto <path> only when it is complete, so that a failure never
+// leaves a half-written file where a complete one was. open() refuses a folder
 // standing at <path> (it would refuse the rename only at the end) and throws
 // RunError("output.io") with the OS's reason; write() remembers the first failure; finish()
 // flushes and closes, returning that failure's errno (0: the file is complete); rename() puts
@@ -67,6 +68,7 @@ class PendingFile {
   void discard();
   const std::filesystem::path& path() const { return path_; }
   const std::filesystem::path& temp_path() const { return temp_; }
+  int error() const { return error_; }  // errno of the first write that failed, else 0
 
  private:
   std::filesystem::path path_, temp_;
@@ -79,8 +81,8 @@ class PendingFile {
 std::string os_reason(int err);
 
 // Writes <dir>/<recorder id>.csv with the header "t,<columns>" and every value in the shortest
-// form that reads back to the same double. Rows go to "<file>.tmp"; commit() renames them into
-// place, discard() removes them, so a failed run never leaves a half-written file.
+// form that reads back to the same double. Rows go to "<file>.<pid>.tmp"; commit() renames them
+// into place, discard() removes them, so a failed run never leaves a half-written file.
 //
 // open() creates the folder and every temporary file before time starts; when any of that
 // fails it removes what it made and throws RunError("output.io") with the OS's reason, so a
