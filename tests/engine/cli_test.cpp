@@ -166,6 +166,11 @@ TEST_F(Cli, ValidateBlocksAndGraph) {
   EXPECT_EQ(run_cli("graph " + d, &out), 0);
   EXPECT_NE(out.find("digraph \"hold_demo\""), std::string::npos);
   EXPECT_NE(out.find("\"src\" -> \"hold\" [label=\"y -> u (1)\"]"), std::string::npos) << out;
+  // What a command prints must reach standard output: a full device is exit 3, said on stderr.
+  if (std::filesystem::exists("/dev/full")) {
+    EXPECT_EQ(run_shell("(" + std::string(BLOCKFLOW_CLI) + " graph " + d + " > /dev/full)", &out), 3) << out;
+    EXPECT_NE(out.find("error[output.io] writing to standard output failed: No space left on device"), std::string::npos) << out;
+  }
 }
 
 }  // namespace
@@ -174,11 +179,15 @@ TEST_F(Cli, ValidateBlocksAndGraph) {
 namespace blockflow::testing {
 namespace {
 
-// SIGTERM in the middle of a long run: exit 3, every scope's CSV holds complete rows up to the
-// last finished step, and the summary says the run did not complete.
-TEST(CliSignals, SigtermKeepsEveryFinishedRow) {
+// SIGTERM (or SIGHUP: the terminal closed) in the middle of a long run: exit 3, every scope's
+// CSV holds complete rows up to the last finished step, and the summary says the run did not
+// complete.
+class CliSignals : public ::testing::TestWithParam<const char*> {};
+INSTANTIATE_TEST_SUITE_P(TermAndHup, CliSignals, ::testing::Values("TERM", "HUP"));
+
+TEST_P(CliSignals, KeepsEveryFinishedRow) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / "blockflow_cli_sigterm";
+  const fs::path dir = fs::temp_directory_path() / (std::string("blockflow_cli_sig") + GetParam());
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path diagram = dir / "long.json";
@@ -191,7 +200,7 @@ TEST(CliSignals, SigtermKeepsEveryFinishedRow) {
     "connections": [{"from": "v.y", "to": "hold.u"}, {"from": "hold.y", "to": "motor.voltage"},
                     {"from": "motor.theta", "to": "log.u1"}, {"from": "motor.omega", "to": "log.u2"}]})";
   const std::string cmd = "sh -c '" + std::string(BLOCKFLOW_CLI) + " run " + diagram.string() + " --out " + (dir / "out").string() +
-                          " >" + (dir / "log.txt").string() + " 2>&1 & pid=$!; sleep 1; kill -TERM $pid; wait $pid; echo $?'";
+                          " >" + (dir / "log.txt").string() + " 2>&1 & pid=$!; sleep 1; kill -" + GetParam() + " $pid; wait $pid; echo $?'";
   FILE* p = popen(cmd.c_str(), "r");
   ASSERT_NE(p, nullptr);
   char buf[64] = {0};
@@ -204,7 +213,7 @@ TEST(CliSignals, SigtermKeepsEveryFinishedRow) {
   EXPECT_NE(ls.str().find("interrupted at t = "), std::string::npos) << ls.str();
 
   std::ifstream csv(dir / "out" / "log.csv");
-  ASSERT_TRUE(csv.good()) << "no log.csv after SIGTERM";
+  ASSERT_TRUE(csv.good()) << "no log.csv after SIG" << GetParam();
   std::string line;
   std::getline(csv, line);
   EXPECT_EQ(line, "t,motor.theta,motor.omega");
