@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -147,12 +148,36 @@ void load(Net& net, const Shape& shape, const std::string& reference, const std:
                                 " MiB; at most " + std::to_string(kMaxWeightsBytes >> 20) + " MiB");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ParamError(param, "cannot read the weights file " + path.string());
+  std::ostringstream whole;
+  whole << in.rdbuf();
+  const std::string text = whole.str();
+  // The rules of a diagram file: text (the parser would stop at a NUL as at the end), and no key
+  // twice in one object (JSON readers differ on which one wins).
+  if (const auto nul = text.find('\0'); nul != std::string::npos)
+    throw ParamError(param, "the weights file " + path.string() + " is not valid JSON: a NUL byte (\\x00) at byte " +
+                                std::to_string(nul + 1) + "; a weights file is text");
+  std::vector<std::vector<std::string>> keys;  // the keys seen in each object being read
+  std::string duplicate;
+  const nlohmann::json::parser_callback_t check = [&](int, nlohmann::json::parse_event_t event, nlohmann::json& value) {
+    using E = nlohmann::json::parse_event_t;
+    if (event == E::object_start) keys.emplace_back();
+    if (event == E::object_end && !keys.empty()) keys.pop_back();
+    if (event == E::key && !keys.empty()) {
+      const std::string k = value.get<std::string>();
+      if (std::find(keys.back().begin(), keys.back().end(), k) != keys.back().end() && duplicate.empty()) duplicate = k;
+      keys.back().push_back(k);
+    }
+    return true;
+  };
   nlohmann::json doc;
   try {
-    doc = nlohmann::json::parse(in);
+    doc = nlohmann::json::parse(text, check);
   } catch (const std::exception& e) {
     throw ParamError(param, "the weights file " + path.string() + " is not valid JSON: " + e.what());
   }
+  if (!duplicate.empty())
+    throw ParamError(param, "the weights file " + path.string() + " has the key \"" + duplicate +
+                                "\" twice in one object; only one may be given");
   const nlohmann::json* obj = &doc;
   try {
     if (!pointer.empty()) obj = &doc.at(nlohmann::json::json_pointer(pointer));

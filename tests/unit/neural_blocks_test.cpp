@@ -191,6 +191,16 @@ TEST(RtnnIdentifier, RejectsBadInitialWeights) {
   const std::string garbage = weights_file("{\"net\": [1, 2");
   EXPECT_NE(expect_rejected(identifier(garbage, 0, 0), "param.value", "/params/initial_weights").find("not valid JSON"),
             std::string::npos);
+  // The rules of a diagram file hold for a weights file: a key twice in one object (the last
+  // would win silently), or a NUL byte (the parser would stop there as at the end), is refused.
+  const std::string twice = weights_file(R"({"net": {"J": [0.5, -0.25], "J": [0.1, 0.1], "B": [[0.2], [0.4]], "C": [[0.3, -0.6]]}})");
+  EXPECT_NE(expect_rejected(identifier(twice, 0, 0), "param.value", "/params/initial_weights").find("the key \"J\" twice"),
+            std::string::npos);
+  std::filesystem::remove(twice);
+  const std::string nul = weights_file(std::string("{\"net\": ") + kNet + "}" + std::string(1, '\0') + "garbage");
+  EXPECT_NE(expect_rejected(identifier(nul, 0, 0), "param.value", "/params/initial_weights").find("a NUL byte"),
+            std::string::npos);
+  std::filesystem::remove(nul);
   const std::string ok = weights_file(std::string("{\"other\": ") + kNet + "}");
   EXPECT_NE(expect_rejected(identifier(ok, 0, 0), "param.value", "/params/initial_weights").find("JSON pointer"),
             std::string::npos);
