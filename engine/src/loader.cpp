@@ -112,10 +112,20 @@ class Loader {
     try {
       doc = json::parse(text_);
     } catch (const json::out_of_range& e) {
-      // a number too large for a double (1e400)
+      // a number too large for a double (1e400): "number overflow parsing '1e400'"; the
+      // exception has no position, so the line is that of the number's first appearance
       std::string what = e.what();
       auto pos = what.find("] ");
-      diags_.add("json.parse", "", source_ + " is not usable JSON: " + (pos == std::string::npos ? what : what.substr(pos + 2)));
+      if (pos != std::string::npos) what = what.substr(pos + 2);
+      int line = 0;
+      const auto open = what.find('\''), close = what.rfind('\'');
+      if (open != std::string::npos && close > open + 1)
+        if (const auto at = text_.find(what.substr(open + 1, close - open - 1)); at != std::string::npos) {
+          line = 1;
+          for (std::size_t i = 0; i < at; ++i)
+            if (text_[i] == '\n') ++line;
+        }
+      diags_.add("json.parse", "", source_ + " is not usable JSON: " + what + " (the largest number is about 1.8e308)", line);
       diags_.throw_if_any();
     } catch (const json::parse_error& e) {
       // e.byte is the offset of the error; turn it into a line for the message.

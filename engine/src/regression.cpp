@@ -132,6 +132,10 @@ TestConfig read_test_config(const DiagramSpec& spec) {
 }
 
 Table read_csv_table(const std::filesystem::path& path) {
+  // A FIFO or a device would block the reader or never end.
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw std::runtime_error("cannot read " + path.string() + ": it is not a regular file");
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot read " + path.string());
   Table t;
@@ -178,21 +182,24 @@ Table read_csv_table(const std::filesystem::path& path) {
 
 void write_csv_table(const std::filesystem::path& path, const Table& table) {
   std::filesystem::create_directories(path.parent_path());
-  const auto tmp = std::filesystem::path(path.string() + ".tmp");
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << "t";
-    for (const auto& c : table.columns) out << "," << c;
-    out << "\n";
-    for (std::size_t i = 0; i < table.t.size(); ++i) {
-      out << format_double(table.t[i]);
-      for (double v : table.rows[i]) out << "," << format_double(v);
-      out << "\n";
-    }
-    out.flush();
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+  // Through a new temporary file of this process and a rename (observer.h), as a run's CSVs.
+  PendingFile file(path);
+  file.open(1 << 16);
+  std::string line = "t";
+  for (const auto& c : table.columns) line += "," + c;
+  line += "\n";
+  file.write(line.data(), line.size());
+  for (std::size_t i = 0; i < table.t.size(); ++i) {
+    line = format_double(table.t[i]);
+    for (double v : table.rows[i]) line += "," + format_double(v);
+    line += "\n";
+    file.write(line.data(), line.size());
   }
-  std::filesystem::rename(tmp, path);
+  if (const int err = file.finish()) {
+    file.discard();
+    throw std::runtime_error("cannot write " + file.temp_path().string() + ": " + os_reason(err));
+  }
+  file.rename();
 }
 
 Table table_from_trace(const MemoryRecorder::Trace& trace, long long every) {

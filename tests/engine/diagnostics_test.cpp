@@ -34,6 +34,14 @@ TEST(Diagnostics, GarbageBytesAreShownEscaped) {
             "invalid literal; last read: '\\xff' (line 1)");
 }
 
+// A number too large for a double: the parser's exception has no position; the line is found
+// from the number's text.
+TEST(Diagnostics, NumberOverflowNamesItsLine) {
+  EXPECT_EQ(only("{\"blockflow\": 1,\n \"name\": \"x\",\n \"simulation\": {\"t_end\": 1e400}}"),
+            "error[json.parse] (diagram): test.json is not usable JSON: number overflow parsing '1e400' (the largest "
+            "number is about 1.8e308) (line 3)");
+}
+
 TEST(Diagnostics, UnknownType) {
   EXPECT_EQ(only(diagram(R"([{"id": "g", "type": "gian"}])", "[]")),
             "error[block.unknown_type] /blocks/0/type: block 'g' has unknown type 'gian' (`blockflow blocks` lists "

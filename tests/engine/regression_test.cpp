@@ -243,6 +243,17 @@ TEST_F(RegressionCli, UpdateLeavesOtherCsvFilesInPlace) {
   EXPECT_EQ(run_cli("test " + diagram(), &out), 0) << out;
 }
 
+// A golden that is not a regular file (a FIFO would block the reader for ever) is refused.
+TEST_F(RegressionCli, AGoldenThatIsAFifoIsRefusedNotWaitedOn) {
+  ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
+  const fs::path golden = dir_ / "expected" / "lag" / "log.csv";
+  fs::remove(golden);
+  ASSERT_EQ(run_shell("mkfifo " + golden.string()), 0);
+  std::string out;
+  EXPECT_EQ(run_shell("timeout 20 " + std::string(BLOCKFLOW_CLI) + " test " + diagram(), &out), 1) << out;
+  EXPECT_NE(out.find("cannot read " + golden.string() + ": it is not a regular file"), std::string::npos) << out;
+}
+
 // `expect` is a requirement written by hand: --update does not bless a run that misses it.
 TEST_F(RegressionCli, UpdateDoesNotBlessARunThatMissesAnExpectation) {
   ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
