@@ -18,6 +18,10 @@ DcMotor::DcMotor(const Params& p)
       JL_(p.number("JL")),
       TL_(p.number("TL")),
       coupled_(JL_ != 0.0 || TL_ != 0.0) {
+  const Eigen::VectorXd x0 = p.vector("initial");
+  if (x0.size() != 3)
+    throw ParamError("initial", "expected [current, omega, theta]: 3 numbers, got " + std::to_string(x0.size()));
+  initial_ = x0;
   add_input("voltage", 1);
   if (coupled_) add_input("engagement", 1);
   add_output("theta", 1);
@@ -27,6 +31,8 @@ DcMotor::DcMotor(const Params& p)
   set_continuous_state_size(3);
   set_sample_time(SampleTime::continuous());
 }
+
+void DcMotor::initialize(Vector x0, Vector) const { x0 = initial_; }
 
 void DcMotor::output(const BlockContext& ctx) const {
   const ConstVector x = ctx.x();
@@ -57,7 +63,7 @@ void register_dc_motor(Registry& registry) {
   info.doc =
       "Armature-controlled DC motor: La di/dt = e - Ra i - Kb w, "
       "J_eq dw/dt = Ki i - Bm w - lambda^2 TL s, dtheta/dt = w, with J_eq = Jm + lambda^2 JL |s|. States "
-      "[current, omega, theta] start at 0; the outputs are states, so the motor breaks algebraic loops. With the "
+      "[current, omega, theta] start at `initial` (default 0); the outputs are states, so the motor breaks algebraic loops. With the "
       "defaults (JL = TL = 0) it is linear and has only the voltage input; with JL or TL set it also reads the "
       "gear's engagement s (+1 engaged moving up, -1 down, 0 in the dead band: a backlash block's mode output). "
       "s is read at every solver stage. The engine does not locate the instants at which s switches (no "
@@ -76,6 +82,8 @@ void register_dc_motor(Registry& registry) {
       param("gear_ratio", ParamType::Number).def(1).positive().doc("lambda = N1/N2"),
       param("JL", ParamType::Number).def(0).unit("kg m^2").nonnegative().doc("load-side inertia; the motor feels lambda^2 JL while engaged (s != 0)"),
       param("TL", ParamType::Number).def(0).unit("N m").doc("load-side torque; enters as lambda^2 TL s, so only while engaged and with its sign (eq. 16 scales it by lambda^2, as printed)"),
+      param("initial", ParamType::Vector).def(nlohmann::json::array({0, 0, 0})).max_elements(3)
+          .doc("state at t = 0: [current (A), omega (rad/s), theta (rad)]"),
   };
   info.factory = make_factory<DcMotor>();
   registry.add(std::move(info));

@@ -7,7 +7,7 @@
 //                                  engaged moving up / down, 0 inside the backlash dead band
 //                                  (the `mode` output of a backlash block)
 //   output: theta (1) rad, omega (1) rad/s, current (1) A     (no direct feedthrough)
-//   continuous state: x = [i_a, omega_m, theta_m], x(0) = 0
+//   continuous state: x = [i_a, omega_m, theta_m], x(0) = `initial` (default 0)
 //
 //   eq. (15)  La di_a/dt      = e_a - Ra i_a - Kb omega_m
 //   eq. (16)  J_eq domega_m/dt = Ki i_a - Bm omega_m - lambda^2 TL s
@@ -29,11 +29,13 @@ namespace blockflow::blocks {
 class DcMotor final : public Block {
  public:
   explicit DcMotor(const Params& params);
+  void initialize(Vector x0, Vector xd0) const override;
   void output(const BlockContext& ctx) const override;
   void derivatives(const BlockContext& ctx, Vector xdot) const override;
 
  private:
   double La_, Ra_, Kb_, Ki_, Jm_, Bm_, lambda_, JL_, TL_;
+  Eigen::Vector3d initial_;  // [i_a, omega_m, theta_m] at t = 0
   bool coupled_;  // JL or TL in use: the engagement input exists
 };
 

@@ -216,6 +216,31 @@ TEST(DcMotor, KiDefaultsToKb) {
   }
 }
 
+// From a state given by `initial` = [i0, w0, theta0] with 0 V, the motor follows the free
+// response x(t) = exp(A t) x0 of the linear model, at every 0.01 s row. rk4 of 1 ms errs on
+// the fast mode (-107 rad/s, excited by i0 = 2 A) by (h 107)^5 / 120 = 1.2e-7 of it per step,
+// which decays as fast: 1e-6 on current and speed, 1e-8 on the angle.
+TEST(DcMotor, StartsFromItsInitialState) {
+  auto r = run_json(constant_drive(0.0, R"({"initial": [2, -3, 0.5]})"));
+  const auto& tr = r.recorder.trace("log");
+  const Eigen::Vector3d x0(2.0, -3.0, 0.5);
+  const Eigen::Matrix3d A = a_matrix(Motor{});
+  const auto theta = tr.column("motor.theta"), omega = tr.column("motor.omega"), current = tr.column("motor.current");
+  ASSERT_EQ(theta.size(), 200u);
+  EXPECT_EQ(theta[0], 0.5);
+  EXPECT_EQ(omega[0], -3.0);
+  EXPECT_EQ(current[0], 2.0);
+  for (std::size_t k = 0; k < theta.size(); ++k) {
+    const Eigen::Vector3d x = (A * tr.t[k]).exp() * x0;
+    EXPECT_NEAR(current[k], x[0], 1e-6) << "t = " << tr.t[k];
+    EXPECT_NEAR(omega[k], x[1], 1e-6) << "t = " << tr.t[k];
+    EXPECT_NEAR(theta[k], x[2], 1e-8) << "t = " << tr.t[k];
+  }
+  // A state of the wrong size is refused at the parameter.
+  expect_rejected(constant_drive(0.0, R"({"initial": [1, 2]})"), "param.value", "/blocks/1/params/initial");
+  expect_rejected(constant_drive(0.0, R"({"initial": [1, 2, 3, 4]})"), "param.type", "/blocks/1/params/initial");
+}
+
 TEST(DcMotor, RejectsBadParameters) {
   // blocks: 0 = v, 1 = motor
   expect_rejected(constant_drive(10.0, R"({"La": 0})"), "param.type", "/blocks/1/params/La");
