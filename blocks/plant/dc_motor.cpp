@@ -66,7 +66,8 @@ void register_dc_motor(Registry& registry) {
       "[current, omega, theta] start at `initial` (default 0); the outputs are states, so the motor breaks algebraic loops. With the "
       "defaults (JL = TL = 0) it is linear and has only the voltage input; with JL or TL set it also reads the "
       "gear's engagement s (+1 engaged moving up, -1 down, 0 in the dead band: a backlash block's mode output). "
-      "s is read at every solver stage. The engine does not locate the instants at which s switches (no "
+      "s is read at every solver stage; when the teeth engage J_eq steps up with omega continuous (no impact is "
+      "modelled). The engine does not locate the instants at which s switches (no "
       "zero-crossing detection), so with JL or TL set a step across a switch is only first-order accurate: the results "
       "converge to first order in max_step, and a motor stalled against a load torque may chatter between modes. Baruch et al. (2005), eqs. 15-16, as corrected in SPEC S1.";
   info.inputs = {{"voltage", "1", "armature voltage e_a (V)"},
