@@ -109,6 +109,14 @@ TEST_F(CliOutput, AFolderInPlaceOfAnOutputFileIsAnErrorBeforeTheRunAndLeavesNoTm
   }
 }
 
+// kTwoScopes with another t_end.
+std::string two_scopes_until(const char* t_end) {
+  std::string text = kTwoScopes;
+  const std::string from = "\"t_end\": 2.0";
+  text.replace(text.find(from), from.size(), "\"t_end\": " + std::string(t_end));
+  return text;
+}
+
 // A full disk, made with the shell's file-size limit (ulimit -f, in 512-byte blocks; SIGXFSZ
 // ignored, so a write past it fails with EFBIG as one on a full disk fails with ENOSPC). The
 // previous run's files are kept, the error names the file and the reason, and no temporary file
@@ -140,11 +148,7 @@ TEST_F(CliOutput, AFullDiskKeepsThePreviousFilesAndLeavesNoTmp) {
 // few bytes) from a file with a 200-character name, so that summary.json (which names the
 // source) is over the 512-byte limit and the CSVs are under it.
 TEST_F(CliOutput, ASummaryThatCannotBeWrittenLeavesNoEarlierSummaryBesideTheNewCsvs) {
-  std::string text_of_diagram = kTwoScopes;
-  const std::string from = "\"t_end\": 2.0";
-  ASSERT_NE(text_of_diagram.find(from), std::string::npos);
-  text_of_diagram.replace(text_of_diagram.find(from), from.size(), "\"t_end\": 0.01");
-  const auto d = write(std::string(200, 'd') + ".json", text_of_diagram);
+  const auto d = write(std::string(200, 'd') + ".json", two_scopes_until("0.01"));
   const fs::path out = dir_ / "out";
   ASSERT_EQ(run_cli("run " + d + " -q --out " + out.string()), 0);
   ASSERT_GT(slurp(out / "summary.json").size(), 600u);
@@ -163,10 +167,7 @@ TEST_F(CliOutput, ASummaryThatCannotBeWrittenLeavesNoEarlierSummaryBesideTheNewC
 // run of 1e9 steps whose CSV passes the limit after a few thousand rows ends within the timeout,
 // with output.io, and replaces nothing.
 TEST_F(CliOutput, AFullDiskStopsTheRunAtOnce) {
-  std::string text_of_diagram = kTwoScopes;
-  const std::string from = "\"t_end\": 2.0";
-  text_of_diagram.replace(text_of_diagram.find(from), from.size(), "\"t_end\": 2e6");
-  const auto d = write("long.json", text_of_diagram);
+  const auto d = write("long.json", two_scopes_until("2e6"));
   const fs::path out = dir_ / "out";
   std::string text;
   EXPECT_EQ(run_shell("timeout 60 sh -c \"" + limited(200, "run " + d + " --out " + out.string()) + "\"", &text), 3) << text;
@@ -179,10 +180,7 @@ TEST_F(CliOutput, AFullDiskStopsTheRunAtOnce) {
 // One run at a time writes a folder: while a long run holds it, a second is refused before it
 // simulates anything (output.busy, exit 3) and changes nothing; the first one is unaffected.
 TEST_F(CliOutput, ASecondRunIntoAFolderInUseIsRefused) {
-  std::string text_of_diagram = kTwoScopes;
-  const std::string from = "\"t_end\": 2.0";
-  text_of_diagram.replace(text_of_diagram.find(from), from.size(), "\"t_end\": 2e6");
-  const auto d = write("long.json", text_of_diagram);
+  const auto d = write("long.json", two_scopes_until("2e6"));
   const fs::path out = dir_ / "out";
   std::string pid;
   ASSERT_EQ(run_shell(std::string(BLOCKFLOW_CLI) + " run -q --no-plots " + d + " --out " + out.string() +

@@ -124,14 +124,19 @@ TEST(Dopri45, TakesFewerStepsWhenTheToleranceIsLooser) {
   EXPECT_LT(steps(1e-4), steps(1e-9));
 }
 
-// The solver must land exactly on every discrete hit, whatever its own step choice.
-TEST(Dopri45, LandsExactlyOnDiscreteHitsAndTEnd) {
+// x' = -0.5 x, x(0) = 1: x(t) = exp(-t / 2).
+std::unique_ptr<LinearOde> half_decay() {
   Eigen::MatrixXd A(1, 1);
   A << -0.5;
   Eigen::VectorXd x0(1);
   x0 << 1.0;
+  return std::make_unique<LinearOde>(A, x0);
+}
+
+// The solver must land exactly on every discrete hit, whatever its own step choice.
+TEST(Dopri45, LandsExactlyOnDiscreteHitsAndTEnd) {
   DiagramBuilder b;
-  b.add_block("ode", std::make_unique<LinearOde>(A, x0));
+  b.add_block("ode", half_decay());
   b.add_block("probe", std::make_unique<Probe>(SampleTime::discrete(0.3)));
   b.connect("ode.y", "probe.u");
   auto d = b.build();
@@ -157,12 +162,8 @@ TEST(Dopri45, LandsExactlyOnDiscreteHitsAndTEnd) {
 // of an interval 1e-12 relative short of the hit: a step may not stop there and leave a 1e-15 s
 // sliver to go. Every major step (recorded by a probe at every step) is at least min_step long.
 TEST(Dopri45, TakesNoSliverStepBeforeAHit) {
-  Eigen::MatrixXd A(1, 1);
-  A << -0.5;
-  Eigen::VectorXd x0(1);
-  x0 << 1.0;
   DiagramBuilder b;
-  b.add_block("ode", std::make_unique<LinearOde>(A, x0));
+  b.add_block("ode", half_decay());
   b.add_block("ticks", std::make_unique<Probe>(SampleTime::discrete(0.01)));
   b.add_block("every", std::make_unique<Probe>(SampleTime::continuous()));
   b.connect("ode.y", "ticks.u");
