@@ -443,6 +443,7 @@ void Simulator::advance(double t_stop) {
       }
     }
     current_call_ = "next_time_event";
+    const Block* event_block = nullptr;  // whose time event is the target, if one is
     for (int b : diagram_.time_event_blocks()) {
       current_block_ = &diagram_.block(b);
       const double te = diagram_.block(b).next_time_event(context_.t);
@@ -453,6 +454,7 @@ void Simulator::advance(double t_stop) {
       if (te < target - slack) {
         target = te;
         target_is_tick = false;
+        event_block = &diagram_.block(b);
       }
     }
     double reached = target;
@@ -461,6 +463,21 @@ void Simulator::advance(double t_stop) {
     }
     current_block_ = nullptr;
     ++steps_;
+    // A run whose major steps stay shorter than min_step does not advance: a block whose time
+    // events creep (t plus an ulp, plus 1e-13 s) would make it crawl for ever. A few such steps
+    // happen (an event a rounding away from a hit); thousands in a row do not.
+    if (reached - context_.t < settings_.min_step) {
+      if (++short_steps_ > 1000) {
+        const std::string who = event_block ? "block '" + event_block->id() + "' (" + event_block->type() +
+                                                  ")'s next_time_event() set the last of them"
+                                            : "the solver set them";
+        throw RunError("run.stalled", "the run stalls at t = " + time_text(context_.t) + " s: 1000 major steps in a row "
+                                      "were each shorter than min_step (" + time_text(settings_.min_step) + " s); " +
+                                      who + "; the run stops here (outputs up to the previous step are kept)");
+      }
+    } else {
+      short_steps_ = 0;
+    }
     if (reached >= target) {
       context_.t = target;
       if (target_is_tick) {

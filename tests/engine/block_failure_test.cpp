@@ -125,6 +125,30 @@ TEST(BlockFailure, ANanTimeEventIsRunBlock) {
   }
 }
 
+// Time events that creep by an ulp would make the run crawl for ever: after 1000 major steps in a
+// row shorter than min_step it stops with run.stalled, naming the block; the rows up to then
+// are kept (0 ... 0.5, recorded every 0.1 s).
+TEST(BlockFailure, CreepingTimeEventsStallTheRunNamingTheBlock) {
+  const auto d = build_diagram(parse_diagram(diagram("creeping_time_event", false), "faulty.json"), faulty_registry());
+  SimulationSettings s;
+  s.t_end = 1.0;
+  s.max_step = 0.1;
+  Simulator sim(*d, s);
+  MemoryRecorder rec;
+  sim.add_observer(&rec);
+  try {
+    sim.run();
+    FAIL() << "no error";
+  } catch (const RunError& e) {
+    EXPECT_EQ(e.id(), "run.stalled");
+    EXPECT_NE(std::string(e.what()).find("the run stalls at t = 0.5"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("block 'bad' (faulty)'s next_time_event() set the last of them"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_LT(sim.context().t, 0.5 + 1e-12);
+  EXPECT_EQ(rec.trace("s").t.size(), 6u);
+}
+
 TEST(BlockFailure, InReportMetricsItIsRunBlock) {
   const Registry& registry = faulty_registry();
   const auto d = build_diagram(parse_diagram(diagram("report_metrics", true), "faulty.json"), registry);

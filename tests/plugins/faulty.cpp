@@ -2,6 +2,7 @@
 // parameter names (tests/engine/block_failure_test.cpp): a plugin with a bug.
 #include <blockflow/plugin_api.h>
 
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -14,8 +15,8 @@ using namespace blockflow;
 // Throws from the call named by `where`, from t >= `from` on for the run-time calls; a
 // std::runtime_error, or an int when `plain` is true. One continuous state (x' = 1, the output)
 // and one discrete state; for where = "next_time_event" (or "nan_time_event": it returns NaN
-// instead of throwing) no continuous state and fixed in minor step instead, since only such a
-// block's next_time_event is asked.
+// instead of throwing; "creeping_time_event": the next double after t, for ever) no continuous
+// state and fixed in minor step instead, since only such a block's next_time_event is asked.
 class Faulty : public Block {
  public:
   explicit Faulty(const BlockConfig& c)
@@ -40,6 +41,7 @@ class Faulty : public Block {
   double next_time_event(double t) const override {
     if (where_ == "next_time_event" && t >= from_) fail();
     if (where_ == "nan_time_event" && t >= from_) return std::numeric_limits<double>::quiet_NaN();
+    if (where_ == "creeping_time_event" && t >= from_) return std::nextafter(t, 2.0 * t + 1.0);
     return std::numeric_limits<double>::infinity();
   }
   void derivatives(const BlockContext& ctx, Vector xdot) const override {
@@ -56,7 +58,9 @@ class Faulty : public Block {
   }
 
  private:
-  bool time_events() const { return where_ == "next_time_event" || where_ == "nan_time_event"; }
+  bool time_events() const {
+    return where_ == "next_time_event" || where_ == "nan_time_event" || where_ == "creeping_time_event";
+  }
   void at(const BlockContext& ctx, const char* call) const {
     if (where_ == call && ctx.time() >= from_) fail();
   }
