@@ -103,6 +103,8 @@ Simulator::Simulator(const Diagram& diagram, SimulationSettings settings)
     throw settings_error("/simulation/max_step",
                        "max_step " + time_text(settings_.max_step) + " s makes t_end / max_step = " +
                            time_text(settings_.t_end / settings_.max_step) + " steps; at most 1e15");
+  // A fixed-step plan's steps are at least max_step / 2 unless they land on a nearby event.
+  short_step_ = std::min(settings_.min_step, settings_.max_step / 4);
   solver_ = make_solver(settings_);
   solver_->resize(diagram_.continuous_state_size());
   derivatives_ = std::make_unique<Derivatives>(*this);
@@ -466,13 +468,13 @@ void Simulator::advance(double t_stop) {
     // A run whose major steps stay shorter than min_step does not advance: a block whose time
     // events creep (t plus an ulp, plus 1e-13 s) would make it crawl for ever. A few such steps
     // happen (an event a rounding away from a hit); thousands in a row do not.
-    if (reached - context_.t < settings_.min_step) {
+    if (reached - context_.t < short_step_) {
       if (++short_steps_ > 1000) {
         const std::string who = event_block ? "block '" + event_block->id() + "' (" + event_block->type() +
                                                   ")'s next_time_event() set the last of them"
                                             : "the solver set them";
         throw RunError("run.stalled", "the run stalls at t = " + time_text(context_.t) + " s: 1000 major steps in a row "
-                                      "were each shorter than min_step (" + time_text(settings_.min_step) + " s); " +
+                                      "were each shorter than " + time_text(short_step_) + " s (min_step, or a quarter of max_step when less); " +
                                       who + "; the run stops here (outputs up to the previous step are kept)");
       }
     } else {

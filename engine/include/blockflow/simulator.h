@@ -123,7 +123,8 @@ class Simulator {
   long long end_tick_ = 0;              // first tick at or after t_end (hits are below it)
   long long next_tick_ = 0, next_tick_from_ = -1;  // next_event_tick(next_tick_from_), cached
   long long steps_ = 0, major_steps_ = 0;
-  long long short_steps_ = 0;  // consecutive major steps shorter than min_step (a stalled run)
+  long long short_steps_ = 0;  // consecutive major steps shorter than short_step_ (a stalled run)
+  double short_step_ = 0.0;    // min(min_step, max_step / 4)
   bool initialized_ = false, stopped_ = false;
   // The block whose code runs now and which of its calls (for rethrow_as_run_error); null
   // while the engine's own code runs.
