@@ -465,18 +465,18 @@ void Simulator::advance(double t_stop) {
     }
     current_block_ = nullptr;
     ++steps_;
-    // A run whose major steps stay shorter than min_step does not advance: a block whose time
-    // events creep (t plus an ulp, plus 1e-13 s) would make it crawl for ever. A few such steps
-    // happen (an event a rounding away from a hit); thousands in a row do not.
-    if (reached - context_.t < short_step_) {
-      if (++short_steps_ > 1000) {
-        const std::string who = event_block ? "block '" + event_block->id() + "' (" + event_block->type() +
-                                                  ")'s next_time_event() set the last of them"
-                                            : "the solver set them";
-        throw RunError("run.stalled", "the run stalls at t = " + time_text(context_.t) + " s: 1000 major steps in a row "
-                                      "were each shorter than " + time_text(short_step_) + " s (min_step, or a quarter of max_step when less); " +
-                                      who + "; the run stops here (outputs up to the previous step are kept)");
-      }
+    // A run whose time events keep its major steps shorter than min_step does not advance: a
+    // block whose events creep (t plus an ulp, plus 1e-13 s) would make it crawl for ever. A few
+    // such steps happen (an event a rounding away from a hit); thousands in a row do not. (Steps
+    // to an advance_to's own t_stop are the caller's choice and not counted.)
+    if (event_block && reached - context_.t < short_step_) {
+      if (++short_steps_ > 1000)
+        throw RunError("run.stalled", "the run stalls at t = " + time_text(context_.t) +
+                                          " s: 1000 major steps in a row to time events were each shorter than " +
+                                          time_text(short_step_) + " s (min_step, or a quarter of max_step when less); block '" +
+                                          event_block->id() + "' (" + event_block->type() +
+                                          ")'s next_time_event() set the last of them; the run stops here (outputs up to "
+                                          "the previous step are kept)");
     } else {
       short_steps_ = 0;
     }
