@@ -89,3 +89,46 @@ TEST(Integrator, RejectsAnInputOtherThanTheWidthOfInitial) {
 }
 
 }  // namespace
+
+namespace {
+
+// dopri45 on x' = sin(w t), x(0) = 0: x(t) = (1 - cos w t) / w. `every` records every major step.
+std::string sine_integral(double w, const std::string& simulation, const char* period) {
+  return blockflow::testing::diagram(R"([{"id": "src", "type": "sine", "params": {"amplitude": 1, "frequency": )" +
+                                         std::to_string(w) + R"(}},
+                      {"id": "i", "type": "integrator"},
+                      {"id": "log", "type": "scope", "params": {"period": )" +
+                                         std::string(period) + R"(}},
+                      {"id": "every", "type": "scope"}])",
+                                     R"([{"from": "src.y", "to": "i.u"}, {"from": "i.y", "to": "log.u1"},
+                                         {"from": "i.y", "to": "every.u1"}])",
+                                     simulation);
+}
+
+// A step stretched to land on a hit (it would have left a sliver) that fails its error test is
+// retried shorter, not stretched again: with min_step large against the steps (0.001 s) and
+// tight tolerances the same step was rejected for ever. The run ends, on the exact answer.
+TEST(Dopri45Landing, ARejectedLandingStepIsRetriedShorter) {
+  const double w = 20.0;
+  auto r = blockflow::testing::run_json(sine_integral(
+      w, R"({"t_end": 1, "solver": "dopri45", "max_step": 0.01, "min_step": 0.001, "rtol": 1e-10, "atol": 1e-13})", "0.01"));
+  const auto& tr = r.recorder.trace("log");
+  ASSERT_EQ(tr.t.size(), 100u);
+  for (std::size_t k = 0; k < tr.t.size(); ++k)
+    EXPECT_NEAR(tr.rows[k][0], (1.0 - std::cos(w * tr.t[k])) / w, 1e-9) << "t = " << tr.t[k];
+}
+
+// No step is longer than max_step: with hits every 0.015 s, max_step 0.01 and min_step 0.009,
+// a step of max_step leaves 0.005 s to the hit. That was taken for a sliver (less than
+// min_step) and absorbed, a step of 0.015 s; a stretch is now at most 1 % and never past
+// max_step, so the steps are 0.01 and 0.005 s.
+TEST(Dopri45Landing, NoStepIsLongerThanMaxStep) {
+  auto r = blockflow::testing::run_json(
+      sine_integral(3.0, R"({"t_end": 1.5, "solver": "dopri45", "max_step": 0.01, "min_step": 0.009})", "0.015"));
+  const auto& t = r.recorder.trace("every").t;
+  ASSERT_GT(t.size(), 150u);
+  for (std::size_t k = 1; k < t.size(); ++k) EXPECT_LE(t[k] - t[k - 1], 0.01 + 1e-15) << "t = " << t[k];
+  EXPECT_EQ(r.recorder.trace("log").t.size(), 100u);  // every hit taken
+}
+
+}  // namespace

@@ -68,11 +68,20 @@ double DormandPrince::step(OdeSystem& f, double t, double t_target, Eigen::Vecto
   while (true) {
     double h = std::min(h_, max_step_);
     bool lands = false;
-    // Within min_step of the target, this step lands on it: no sliver step (the rounding of
-    // t + h can leave 1e-15 s to go) is taken after it.
-    if (h >= remaining * (1.0 - 1e-12) || remaining - h < min_step_) {
+    if (h >= remaining * (1.0 - 1e-12)) {
       h = remaining;
       lands = true;
+    } else if (remaining <= 1.01 * h) {
+      // What this step would leave is a sliver (the rounding of t + h alone can leave 1e-15 s):
+      // stretch it by at most 1 % to land, or, where that would pass max_step, take half the
+      // way now (the next step lands). A rejected stretched step retries at most 0.9 of it,
+      // which leaves more than a sliver: no step is retried unchanged.
+      if (remaining <= max_step_) {
+        h = remaining;
+        lands = true;
+      } else {
+        h = 0.5 * remaining;
+      }
     } else if (!(t + h > t)) {
       std::ostringstream os;
       os.precision(17);
