@@ -19,9 +19,10 @@ DcMotor::DcMotor(const Params& p)
       TL_(p.number("TL")),
       coupled_(JL_ != 0.0 || TL_ != 0.0) {
   const Eigen::VectorXd x0 = p.vector("initial");
-  if (x0.size() != 3)
-    throw ParamError("initial", "expected [current, omega, theta]: 3 numbers, got " + std::to_string(x0.size()));
-  initial_ = x0;
+  if (x0.size() != 1 && x0.size() != 3)
+    throw ParamError("initial", "expected [current, omega, theta] (3 numbers) or one number for all three, got " +
+                                    std::to_string(x0.size()) + " numbers");
+  initial_ = x0.size() == 1 ? Eigen::Vector3d::Constant(x0[0]) : Eigen::Vector3d(x0);
   add_input("voltage", 1);
   if (coupled_) add_input("engagement", 1);
   add_output("theta", 1);
@@ -84,7 +85,7 @@ void register_dc_motor(Registry& registry) {
       param("JL", ParamType::Number).def(0).unit("kg m^2").nonnegative().doc("load-side inertia; the motor feels lambda^2 JL while engaged (s != 0)"),
       param("TL", ParamType::Number).def(0).unit("N m").doc("load-side torque; enters as lambda^2 TL s, so only while engaged and with its sign (eq. 16 scales it by lambda^2, as printed)"),
       param("initial", ParamType::Vector).def(nlohmann::json::array({0, 0, 0})).max_elements(3)
-          .doc("state at t = 0: [current (A), omega (rad/s), theta (rad)]"),
+          .doc("state at t = 0: [current (A), omega (rad/s), theta (rad)], or one number for all three"),
   };
   info.factory = make_factory<DcMotor>();
   registry.add(std::move(info));

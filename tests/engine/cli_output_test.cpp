@@ -172,9 +172,24 @@ TEST_F(CliOutput, AFullDiskStopsTheRunAtOnce) {
   std::string text;
   EXPECT_EQ(run_shell("timeout 60 sh -c \"" + limited(200, "run " + d + " --out " + out.string()) + "\"", &text), 3) << text;
   EXPECT_NE(text.find("the run stops here and no CSV file in " + out.string() + " is replaced"), std::string::npos) << text;
+  EXPECT_EQ(text.find("error[output.io]"), text.rfind("error[output.io]")) << "said once: " << text;
   EXPECT_FALSE(fs::exists(out / "fast_log.csv"));
   EXPECT_FALSE(fs::exists(out / "summary.json"));
   EXPECT_TRUE(temps(out).empty()) << ::testing::PrintToString(temps(out));
+}
+
+// A run killed outright (SIGKILL, the OOM killer) leaves its temporary files; the next run into
+// the folder removes those of the names it writes, and nothing else: not a file of another name
+// or of another pattern.
+TEST_F(CliOutput, TemporaryFilesOfAKilledRunAreRemovedByTheNext) {
+  const auto d = write("two.json", kTwoScopes);
+  const fs::path out = dir_ / "out";
+  fs::create_directories(out);
+  for (const char* name : {"fast_log.csv.4000001.tmp", "summary.json.4000002-3.tmp", "fast_log.csv.tmp",
+                           "notes.csv.4000001.tmp", "fast_log.csv.x1.tmp"})
+    std::ofstream(out / name) << "left\n";
+  ASSERT_EQ(run_cli("run -q " + d + " --out " + out.string()), 0);
+  EXPECT_EQ(temps(out), (std::vector<std::string>{"fast_log.csv.tmp", "fast_log.csv.x1.tmp", "notes.csv.4000001.tmp"}));
 }
 
 // One run at a time writes a folder: while a long run holds it, a second is refused before it

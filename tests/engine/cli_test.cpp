@@ -166,11 +166,19 @@ TEST_F(Cli, ValidateBlocksAndGraph) {
   EXPECT_EQ(run_cli("graph " + d, &out), 0);
   EXPECT_NE(out.find("digraph \"hold_demo\""), std::string::npos);
   EXPECT_NE(out.find("\"src\" -> \"hold\" [label=\"y -> u (1)\"]"), std::string::npos) << out;
-  // What a command prints must reach standard output: a full device is exit 3, said on stderr.
+  // What graph prints must reach standard output: a full device is exit 3, said on stderr. A
+  // reader that closed the pipe before (here `true`) is not an error: exit 0, nothing said.
   if (std::filesystem::exists("/dev/full")) {
     EXPECT_EQ(run_shell("(" + std::string(BLOCKFLOW_CLI) + " graph " + d + " > /dev/full)", &out), 3) << out;
     EXPECT_NE(out.find("error[output.io] writing to standard output failed: No space left on device"), std::string::npos) << out;
   }
+  const std::string rc = d + ".rc", err = d + ".err";
+  run_shell("(sleep 0.2; " + std::string(BLOCKFLOW_CLI) + " graph " + d + " 2> " + err + "; echo $? > " + rc + ") | true");
+  EXPECT_EQ(slurp(rc), "0\n");
+  EXPECT_EQ(slurp(err), "");
+  // A run's product is its files: with standard output closed it still completes, exit 0.
+  const std::string out_dir = d + ".out";
+  EXPECT_EQ(run_shell("(" + std::string(BLOCKFLOW_CLI) + " run " + d + " --out " + out_dir + " >&-)", &out), 0) << out;
 }
 
 }  // namespace

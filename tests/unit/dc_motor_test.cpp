@@ -236,7 +236,9 @@ TEST(DcMotor, StartsFromItsInitialState) {
     EXPECT_NEAR(omega[k], x[1], 1e-6) << "t = " << tr.t[k];
     EXPECT_NEAR(theta[k], x[2], 1e-8) << "t = " << tr.t[k];
   }
-  // A state of the wrong size is refused at the parameter.
+  // One number is every state's; a state of another size is refused at the parameter.
+  const auto same = run_json(constant_drive(0.0, R"({"initial": 0.25})")).recorder.trace("log");
+  EXPECT_EQ(same.rows[0], (std::vector<double>{0.25, 0.25, 0.25}));
   expect_rejected(constant_drive(0.0, R"({"initial": [1, 2]})"), "param.value", "/blocks/1/params/initial");
   expect_rejected(constant_drive(0.0, R"({"initial": [1, 2, 3, 4]})"), "param.type", "/blocks/1/params/initial");
 }

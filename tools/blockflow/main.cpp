@@ -68,6 +68,29 @@ void set_plot_signal_handler(bool on) {
   sigaction(SIGHUP, &sa, nullptr);  // the terminal closed
 }
 
+// The temporary files a killed run (SIGKILL, the OOM killer) left in `out`: "<name>.<pid>.tmp"
+// or "<name>.<pid>-<n>.tmp" for the names this run writes (its CSVs and summary.json), of
+// another process. Called with the folder's lock held, so no other run is writing them.
+void remove_stale_temps(const std::filesystem::path& out, const bf::Diagram& diagram) {
+  std::vector<std::string> names{"summary.json"};
+  for (const auto& r : diagram.recorders()) names.push_back(r.id + ".csv");
+  const std::string own = "." + std::to_string(static_cast<long>(::getpid()));
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(out, ec)) {
+    const std::string f = e.path().filename().string();
+    if (f.size() < 5 || f.compare(f.size() - 4, 4, ".tmp") != 0) continue;
+    for (const auto& n : names) {
+      if (f.size() <= n.size() + 5 || f.compare(0, n.size() + 1, n + ".") != 0) continue;
+      const std::string mid = f.substr(n.size() + 1, f.size() - n.size() - 5);  // "<pid>" or "<pid>-<n>"
+      const bool digits = !mid.empty() && std::isdigit(static_cast<unsigned char>(mid.front())) &&
+                          std::all_of(mid.begin(), mid.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)) || c == '-'; });
+      if (!digits || f.compare(n.size(), own.size(), own) == 0) continue;
+      std::error_code rm;
+      if (e.is_regular_file(rm) && !e.is_symlink(rm)) std::filesystem::remove(e.path(), rm);
+    }
+  }
+}
+
 // Holds an exclusive lock on the output folder for the run's lifetime: a second run into the
 // same folder is refused rather than mixing its files with this one's. The lock is the
 // kernel's (flock on the folder itself), so it ends with the process, however that ends.
@@ -217,6 +240,7 @@ int cmd_run(const Common& c, const std::string& out_opt, bool quiet, bool no_plo
     csv.open(*diagram);  // makes the folder
     lock = std::make_unique<FolderLock>(out);
     if (!lock->held()) throw bf::RunError("output.busy", "cannot write to " + out.string() + ": " + lock->why());
+    remove_stale_temps(out, *diagram);
     summary_file.open();
   } catch (const bf::RunError& e) {
     csv.discard();
@@ -305,8 +329,9 @@ int cmd_run(const Common& c, const std::string& out_opt, bool quiet, bool no_plo
       std::filesystem::remove(out / "summary.json", ec);
     });
   } catch (const bf::RunError& e) {
+    // A write that failed while time ran fails again here: its own message says it all.
     if (!error.empty()) std::fprintf(stderr, "%s\n", error.c_str());
-    std::fprintf(stderr, "%s\n", e.format().c_str());
+    if (error.find("error[output.io]") == std::string::npos) std::fprintf(stderr, "%s\n", e.format().c_str());
     return kExitRun;
   }
   // Plots only read committed CSVs; a plot that fails is a warning, never a failed run.
@@ -637,20 +662,26 @@ int main(int argc, char** argv) {
   // A closed pipe on standard output is an error to report, not a signal that kills the run
   // before it removes its temporary files.
   std::signal(SIGPIPE, SIG_IGN);
-  // What a command printed must have reached standard output (`blockflow graph D > /dev/full`).
+  // For the commands whose product is what they print (graph, blocks, plugins), it must have
+  // reached standard output: `blockflow graph D > /dev/full` is an error. A reader that closed
+  // the pipe early (`| head`) took what it wanted: no message, the command's own exit code.
+  // The other commands' product is their files and exit code; their status line is not checked.
   const auto stdout_checked = [](int code) {
+    errno = 0;
     if (std::fflush(stdout) == 0 && !std::ferror(stdout)) return code;
-    std::fprintf(stderr, "error[output.io] writing to standard output failed: %s\n", bf::os_reason(errno ? errno : EIO).c_str());
+    const int err = errno ? errno : EIO;
+    if (err == EPIPE) return code;
+    std::fprintf(stderr, "error[output.io] writing to standard output failed: %s\n", bf::os_reason(err).c_str());
     return code == kExitOk ? kExitRun : code;
   };
   try {
-    if (*run) return stdout_checked(cmd_run(run_c, out, quiet, no_plots));
-    if (*validate) return stdout_checked(cmd_validate(val_c));
+    if (*run) return cmd_run(run_c, out, quiet, no_plots);
+    if (*validate) return cmd_validate(val_c);
     if (*blocks) return stdout_checked(cmd_blocks(type, markdown, blocks_plugins));
     if (*plugins) return stdout_checked(cmd_plugins(plugin_paths));
     if (*graph) return stdout_checked(cmd_graph(graph_c));
-    if (app.got_subcommand("test")) return stdout_checked(bf::cli::run_test_command(test_options));
-    if (app.got_subcommand("sweep")) return stdout_checked(bf::cli::run_sweep_command(sweep_options));
+    if (app.got_subcommand("test")) return bf::cli::run_test_command(test_options);
+    if (app.got_subcommand("sweep")) return bf::cli::run_sweep_command(sweep_options);
   } catch (const bf::DiagramError& e) {
     print_diagnostics(e, "");
     return kExitInvalid;
