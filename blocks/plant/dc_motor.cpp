@@ -70,7 +70,8 @@ void register_dc_motor(Registry& registry) {
       "s is read at every solver stage; when the teeth engage J_eq steps up with omega continuous (no impact is "
       "modelled). The engine does not locate the instants at which s switches (no "
       "zero-crossing detection), so with JL or TL set a step across a switch is only first-order accurate: the results "
-      "converge to first order in max_step, and a motor stalled against a load torque may chatter between modes. Baruch et al. (2005), eqs. 15-16, as corrected in SPEC S1.";
+      "converge to first order in max_step, and a motor stalled against a load torque may chatter between modes (dopri45 then shrinks its "
+      "step to follow every switch and can take millions of steps: use rk4 with a max_step for such a run). Baruch et al. (2005), eqs. 15-16, as corrected in SPEC S1.";
   info.inputs = {{"voltage", "1", "armature voltage e_a (V)"},
                  {"engagement", "1", "only when JL or TL is set: s in {-1, 0, +1}"}};
   info.outputs = {{"theta", "1", "rotor angle (rad)"}, {"omega", "1", "rotor speed (rad/s)"}, {"current", "1", "armature current (A)"}};
