@@ -66,6 +66,11 @@ TEST_F(CliOutput, AnOutputThatCannotBeOpenedReplacesNoOtherFile) {
     EXPECT_NE(text.find("Too many open files"), std::string::npos) << text;
     EXPECT_NE(text.find("nothing was run"), std::string::npos) << text;
   }
+#if defined(__SANITIZE_ADDRESS__)
+  // The sanitizers' runtime opens files of its own (/proc/self/maps): at a limit that low it
+  // fails first and reports false errors, so the case cannot be made in this build.
+  if (!seen) GTEST_SKIP() << "the sanitizer runtime needs the file descriptors this test takes away";
+#endif
   ASSERT_TRUE(seen) << "no file limit made the second scope's file fail";
   EXPECT_EQ(slurp(out / "fast_log.csv"), fast);
   EXPECT_EQ(slurp(out / "slow_log.csv"), slow);
