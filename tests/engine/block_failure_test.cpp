@@ -74,79 +74,74 @@ TEST(BlockFailure, WhileBuildingItIsTheBlocksErrorAtItsPointer) {
   }
 }
 
-TEST(BlockFailure, WhileRunningItIsRunBlockWithTheCallAndTheTime) {
-  const Registry& registry = faulty_registry();
-  for (bool plain : {false, true}) {
-    for (const char* where : {"output", "derivatives", "update", "next_time_event"}) {
-      SCOPED_TRACE(std::string(where) + (plain ? " (int)" : " (std::runtime_error)"));
-      const auto d = build_diagram(parse_diagram(diagram(where, plain), "faulty.json"), registry);
-      SimulationSettings s;
-      s.t_end = 1.0;
-      s.max_step = 0.1;
-      Simulator sim(*d, s);
-      MemoryRecorder rec;
-      sim.add_observer(&rec);
-      try {
-        sim.run();
-        FAIL() << "no error";
-      } catch (const RunError& e) {
-        EXPECT_EQ(e.id(), "run.block");
-        const std::string m = e.what();
-        EXPECT_NE(m.find("block 'bad' (faulty) failed in " + std::string(where) + "()"), std::string::npos) << m;
-        // outputs and updates at their major step; a stage of the step that starts at 0.4
-        EXPECT_NE(m.find(std::string(where) == "derivatives" ? "() while integrating from t = 0.4 s: " : "() at t = 0.5 s: "),
-                  std::string::npos)
-            << m;
-        EXPECT_NE(m.find(plain ? "not a std::exception" : "boom in " + std::string(where)), std::string::npos) << m;
-      }
-      // The steps before the failure are kept: rows at 0, 0.1, ..., 0.4 (t = 0.5's output()
-      // throws; a stage of the step from 0.4 reaches 0.5; update() throws at the 0.5 step);
-      // next_time_event(0.5) is asked after the step at 0.5 finished, so its row is there too.
-      EXPECT_EQ(rec.trace("s").t.size(), std::string(where) == "next_time_event" ? 6u : 5u);
-    }
-  }
-}
-
-// A NaN from next_time_event would silently be no event: it is the block's error, named.
-TEST(BlockFailure, ANanTimeEventIsRunBlock) {
-  const auto d = build_diagram(parse_diagram(diagram("nan_time_event", false), "faulty.json"), faulty_registry());
-  SimulationSettings s;
-  s.t_end = 1.0;
-  s.max_step = 0.1;
-  Simulator sim(*d, s);
-  try {
-    sim.run();
-    FAIL() << "no error";
-  } catch (const RunError& e) {
-    EXPECT_EQ(e.id(), "run.block");
-    EXPECT_NE(std::string(e.what()).find("block 'bad' (faulty) failed in next_time_event() at t = 0.5 s: it returned NaN"),
-              std::string::npos)
-        << e.what();
-  }
-}
-
-// Time events that creep by an ulp would make the run crawl for ever: after 1000 major steps in a
-// row shorter than min_step it stops with run.stalled, naming the block; the rows up to then
-// are kept (0 ... 0.5, recorded every 0.1 s).
-TEST(BlockFailure, CreepingTimeEventsStallTheRunNamingTheBlock) {
-  const auto d = build_diagram(parse_diagram(diagram("creeping_time_event", false), "faulty.json"), faulty_registry());
+// Runs the faulty diagram for 1 s in steps of 0.1 s, which must stop with a RunError: its id
+// and message, the time reached and the rows scope `s` kept.
+struct Failure {
+  std::string id, message;
+  double t = 0.0;
+  std::size_t rows = 0;
+};
+Failure run_to_failure(const std::string& where, bool plain) {
+  const auto d = build_diagram(parse_diagram(diagram(where, plain), "faulty.json"), faulty_registry());
   SimulationSettings s;
   s.t_end = 1.0;
   s.max_step = 0.1;
   Simulator sim(*d, s);
   MemoryRecorder rec;
   sim.add_observer(&rec);
+  Failure f;
   try {
     sim.run();
-    FAIL() << "no error";
+    ADD_FAILURE() << where << ": no error";
   } catch (const RunError& e) {
-    EXPECT_EQ(e.id(), "run.stalled");
-    EXPECT_NE(std::string(e.what()).find("the run stalls at t = 0.5"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("block 'bad' (faulty)'s next_time_event() set the last of them"), std::string::npos)
-        << e.what();
+    f.id = e.id();
+    f.message = e.what();
   }
-  EXPECT_LT(sim.context().t, 0.5 + 1e-12);
-  EXPECT_EQ(rec.trace("s").t.size(), 6u);
+  f.t = sim.context().t;
+  f.rows = rec.trace("s").t.size();
+  return f;
+}
+
+TEST(BlockFailure, WhileRunningItIsRunBlockWithTheCallAndTheTime) {
+  for (bool plain : {false, true}) {
+    for (const char* where : {"output", "derivatives", "update", "next_time_event"}) {
+      SCOPED_TRACE(std::string(where) + (plain ? " (int)" : " (std::runtime_error)"));
+      const Failure f = run_to_failure(where, plain);
+      EXPECT_EQ(f.id, "run.block");
+      const std::string& m = f.message;
+      EXPECT_NE(m.find("block 'bad' (faulty) failed in " + std::string(where) + "()"), std::string::npos) << m;
+      // outputs and updates at their major step; a stage of the step that starts at 0.4
+      EXPECT_NE(m.find(std::string(where) == "derivatives" ? "() while integrating from t = 0.4 s: " : "() at t = 0.5 s: "),
+                std::string::npos)
+          << m;
+      EXPECT_NE(m.find(plain ? "not a std::exception" : "boom in " + std::string(where)), std::string::npos) << m;
+      // The steps before the failure are kept: rows at 0, 0.1, ..., 0.4 (t = 0.5's output()
+      // throws; a stage of the step from 0.4 reaches 0.5; update() throws at the 0.5 step);
+      // next_time_event(0.5) is asked after the step at 0.5 finished, so its row is there too.
+      EXPECT_EQ(f.rows, std::string(where) == "next_time_event" ? 6u : 5u);
+    }
+  }
+}
+
+// A NaN from next_time_event would silently be no event: it is the block's error, named.
+TEST(BlockFailure, ANanTimeEventIsRunBlock) {
+  const Failure f = run_to_failure("nan_time_event", false);
+  EXPECT_EQ(f.id, "run.block");
+  EXPECT_NE(f.message.find("block 'bad' (faulty) failed in next_time_event() at t = 0.5 s: it returned NaN"),
+            std::string::npos)
+      << f.message;
+}
+
+// Time events that creep by an ulp would make the run crawl for ever: after 1000 major steps in a
+// row shorter than min_step it stops with run.stalled, naming the block; the rows up to then
+// are kept (0 ... 0.5, recorded every 0.1 s).
+TEST(BlockFailure, CreepingTimeEventsStallTheRunNamingTheBlock) {
+  const Failure f = run_to_failure("creeping_time_event", false);
+  EXPECT_EQ(f.id, "run.stalled");
+  EXPECT_NE(f.message.find("the run stalls at t = 0.5"), std::string::npos) << f.message;
+  EXPECT_NE(f.message.find("block 'bad' (faulty)'s next_time_event() set the last of them"), std::string::npos) << f.message;
+  EXPECT_LT(f.t, 0.5 + 1e-12);
+  EXPECT_EQ(f.rows, 6u);
 }
 
 TEST(BlockFailure, InReportMetricsItIsRunBlock) {
