@@ -424,8 +424,9 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
     diags.throw_if_any();
     // Inheritance: all constant -> constant; any continuous -> continuous; several discrete rates
     // or fixed-in-minor-step drivers -> fixed in minor step; one discrete rate -> that rate.
-    std::vector<char> done(nb, 0);
+    std::vector<char> done(nb, 0), declared(nb, 0);  // declared: its own sample time, not inherited
     for (int b = 0; b < nb; ++b) {
+      declared[b] = !blocks[b]->sample_time().is_inherited();
       if (!blocks[b]->sample_time().is_inherited()) done[b] = 1;
       else if (blocks[b]->continuous_state_size() > 0) { blocks[b]->set_sample_time(SampleTime::continuous()); done[b] = 1; }
     }
@@ -510,7 +511,7 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
       std::string base_from;  // the block whose period or offset is the smallest time, which sets the tick
       for (int b = 0; b < nb && base_from.empty(); ++b) {
         const SampleTime& st = blocks[b]->sample_time();
-        if (st.is_discrete() && (st.period == smallest || st.offset == smallest))
+        if (declared[b] && st.is_discrete() && (st.period == smallest || st.offset == smallest))
           base_from = who(b) + "'s " + (st.period == smallest ? "period" : "offset");
       }
       for (int b = 0; b < nb; ++b) {

@@ -191,10 +191,12 @@ TEST_F(CliOutput, TemporaryFilesOfAKilledRunAreRemovedByTheNext) {
   const fs::path out = dir_ / "out";
   fs::create_directories(out);
   for (const char* name : {"fast_log.csv.4000001.tmp", "summary.json.4000002-3.tmp", "fast_log.csv.tmp",
-                           "notes.csv.4000001.tmp", "fast_log.csv.x1.tmp"})
+                           "notes.csv.4000001.tmp", "fast_log.csv.x1.tmp", "summary.json.2024-01-05.tmp",
+                           "slow_log.csv.7-.tmp"})
     std::ofstream(out / name) << "left\n";
   ASSERT_EQ(run_cli("run -q " + d + " --out " + out.string()), 0);
-  EXPECT_EQ(temps(out), (std::vector<std::string>{"fast_log.csv.tmp", "fast_log.csv.x1.tmp", "notes.csv.4000001.tmp"}));
+  EXPECT_EQ(temps(out), (std::vector<std::string>{"fast_log.csv.tmp", "fast_log.csv.x1.tmp", "notes.csv.4000001.tmp",
+                                                  "slow_log.csv.7-.tmp", "summary.json.2024-01-05.tmp"}));
 }
 
 // One run at a time writes a folder: while a long run holds it, a second is refused before it

@@ -267,6 +267,12 @@ TEST_F(Cli, SweepRunsEachValueAndReportsMeanAndWorst) {
   EXPECT_DOUBLE_EQ(j["runs"][0]["metrics"]["err"].get<double>(), 25.0);
   EXPECT_DOUBLE_EQ(j["runs"][1]["metrics"]["err"].get<double>(), 0.0);
   EXPECT_DOUBLE_EQ(j["runs"][2]["metrics"]["err"].get<double>(), 100.0);
+  // A sweep writes no file: its table is its product, and one that cannot be written is exit 3.
+  if (std::filesystem::exists("/dev/full")) {
+    EXPECT_EQ(run_shell("(" + std::string(BLOCKFLOW_CLI) + " sweep " + d + " --values k=0.5,1 --json > /dev/full)", &text), 3)
+        << text;
+    EXPECT_NE(text.find("error[output.io] writing to standard output failed"), std::string::npos) << text;
+  }
   EXPECT_DOUBLE_EQ(j["mean"]["err"].get<double>(), 125.0 / 3.0);
   EXPECT_DOUBLE_EQ(j["worst"]["err"].get<double>(), 100.0);
   ASSERT_EQ(run_cli("sweep " + d + " --values k=1..3", &text), 0) << text;

@@ -69,12 +69,18 @@ void set_plot_signal_handler(bool on) {
 }
 
 // The temporary files a killed run (SIGKILL, the OOM killer) left in `out`: "<name>.<pid>.tmp"
-// or "<name>.<pid>-<n>.tmp" for the names this run writes (its CSVs and summary.json), of
-// another process. Called with the folder's lock held, so no other run is writing them.
+// or "<name>.<pid>-<n>.tmp" for the names this run writes (its CSVs and summary.json). Called
+// with the folder's lock held and before this run makes any file, so every such file is a
+// leftover: no run of this machine is writing into the folder.
 void remove_stale_temps(const std::filesystem::path& out, const bf::Diagram& diagram) {
   std::vector<std::string> names{"summary.json"};
   for (const auto& r : diagram.recorders()) names.push_back(r.id + ".csv");
-  const std::string own = "." + std::to_string(static_cast<long>(::getpid()));
+  const auto digits = [](const std::string& s, std::size_t from, std::size_t to) {
+    if (from >= to) return false;
+    for (std::size_t i = from; i < to; ++i)
+      if (!std::isdigit(static_cast<unsigned char>(s[i]))) return false;
+    return true;
+  };
   std::error_code ec;
   for (const auto& e : std::filesystem::directory_iterator(out, ec)) {
     const std::string f = e.path().filename().string();
@@ -82,11 +88,11 @@ void remove_stale_temps(const std::filesystem::path& out, const bf::Diagram& dia
     for (const auto& n : names) {
       if (f.size() <= n.size() + 5 || f.compare(0, n.size() + 1, n + ".") != 0) continue;
       const std::string mid = f.substr(n.size() + 1, f.size() - n.size() - 5);  // "<pid>" or "<pid>-<n>"
-      const bool digits = !mid.empty() && std::isdigit(static_cast<unsigned char>(mid.front())) &&
-                          std::all_of(mid.begin(), mid.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)) || c == '-'; });
-      if (!digits || f.compare(n.size(), own.size(), own) == 0) continue;
+      const std::size_t dash = mid.find('-');
+      const bool ours = dash == std::string::npos ? digits(mid, 0, mid.size())
+                                                  : digits(mid, 0, dash) && digits(mid, dash + 1, mid.size());
       std::error_code rm;
-      if (e.is_regular_file(rm) && !e.is_symlink(rm)) std::filesystem::remove(e.path(), rm);
+      if (ours && e.is_regular_file(rm) && !e.is_symlink(rm)) std::filesystem::remove(e.path(), rm);
     }
   }
 }
@@ -103,7 +109,8 @@ class FolderLock {
       return;
     }
     if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      why_ = errno == EWOULDBLOCK ? "another blockflow run is writing to it" : bf::os_reason(errno);
+      busy_ = errno == EWOULDBLOCK;
+      why_ = busy_ ? "another blockflow run is writing to it" : bf::os_reason(errno);
       ::close(fd_);
       fd_ = -1;
     }
@@ -114,10 +121,12 @@ class FolderLock {
   FolderLock(const FolderLock&) = delete;
   FolderLock& operator=(const FolderLock&) = delete;
   bool held() const { return fd_ >= 0; }
+  bool busy() const { return busy_; }  // not held because another process holds it
   const std::string& why() const { return why_; }
 
  private:
   int fd_ = -1;
+  bool busy_ = false;
   std::string why_;
 };
 
@@ -237,10 +246,17 @@ int cmd_run(const Common& c, const std::string& out_opt, bool quiet, bool no_plo
   bf::PendingFile summary_file(out / "summary.json");
   std::unique_ptr<FolderLock> lock;
   try {
-    csv.open(*diagram);  // makes the folder
-    lock = std::make_unique<FolderLock>(out);
-    if (!lock->held()) throw bf::RunError("output.busy", "cannot write to " + out.string() + ": " + lock->why());
-    remove_stale_temps(out, *diagram);
+    // The folder's lock first, then what a killed run left, then this run's files. A folder
+    // that cannot be made or locked for another reason is csv.open's to report.
+    std::error_code made;
+    std::filesystem::create_directories(out, made);
+    if (std::filesystem::is_directory(out, made)) {
+      lock = std::make_unique<FolderLock>(out);
+      if (!lock->held() && lock->busy())
+        throw bf::RunError("output.busy", "cannot write to " + out.string() + ": " + lock->why());
+      if (lock->held()) remove_stale_temps(out, *diagram);
+    }
+    csv.open(*diagram);
     summary_file.open();
   } catch (const bf::RunError& e) {
     csv.discard();
@@ -662,7 +678,7 @@ int main(int argc, char** argv) {
   // A closed pipe on standard output is an error to report, not a signal that kills the run
   // before it removes its temporary files.
   std::signal(SIGPIPE, SIG_IGN);
-  // For the commands whose product is what they print (graph, blocks, plugins), it must have
+  // For the commands whose product is what they print (graph, blocks, plugins, sweep), it must have
   // reached standard output: `blockflow graph D > /dev/full` is an error. A reader that closed
   // the pipe early (`| head`) took what it wanted: no message, the command's own exit code.
   // The other commands' product is their files and exit code; their status line is not checked.
@@ -681,7 +697,7 @@ int main(int argc, char** argv) {
     if (*plugins) return stdout_checked(cmd_plugins(plugin_paths));
     if (*graph) return stdout_checked(cmd_graph(graph_c));
     if (app.got_subcommand("test")) return bf::cli::run_test_command(test_options);
-    if (app.got_subcommand("sweep")) return bf::cli::run_sweep_command(sweep_options);
+    if (app.got_subcommand("sweep")) return stdout_checked(bf::cli::run_sweep_command(sweep_options));  // writes no file
   } catch (const bf::DiagramError& e) {
     print_diagnostics(e, "");
     return kExitInvalid;
