@@ -1,6 +1,7 @@
 // Diagram file -> DiagramSpec. Checks the file's structure (keys, types, versions, ids, the
 // syntax of port references, $parameter references); the Registry and the DiagramBuilder check
 // the rest. Every problem is collected before anything is thrown.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -82,6 +83,12 @@ class Loader {
  public:
   Loader(const std::string& text, std::string source) : text_(text), source_(std::move(source)) {}
 
+  // The line (from 1) of byte `at` of the text.
+  int line_at(std::size_t at) const {
+    const auto end = text_.begin() + static_cast<std::ptrdiff_t>(std::min(at, text_.size()));
+    return 1 + static_cast<int>(std::count(text_.begin(), end, '\n'));
+  }
+
   DiagramSpec load(const LoadOptions& options) {
     DiagramSpec spec;
     json doc;
@@ -102,11 +109,8 @@ class Loader {
     // The JSON parser stops at a NUL byte as at the end of the text: a file with a diagram, a
     // NUL and anything after it would pass. A diagram is text; a NUL is never in one.
     if (const auto nul = text_.find('\0'); nul != std::string::npos) {
-      int line = 1;
-      for (std::size_t i = 0; i < nul; ++i)
-        if (text_[i] == '\n') ++line;
       diags_.add("json.parse", "", source_ + " is not valid JSON: a NUL byte (\\x00) at byte " + std::to_string(nul + 1) +
-                                      "; a diagram is text", line);
+                                      "; a diagram is text", line_at(nul));
       diags_.throw_if_any();
     }
     try {
@@ -120,18 +124,12 @@ class Loader {
       int line = 0;
       const auto open = what.find('\''), close = what.rfind('\'');
       if (open != std::string::npos && close > open + 1)
-        if (const auto at = text_.find(what.substr(open + 1, close - open - 1)); at != std::string::npos) {
-          line = 1;
-          for (std::size_t i = 0; i < at; ++i)
-            if (text_[i] == '\n') ++line;
-        }
+        if (const auto at = text_.find(what.substr(open + 1, close - open - 1)); at != std::string::npos) line = line_at(at);
       diags_.add("json.parse", "", source_ + " is not usable JSON: " + what + " (the largest number is about 1.8e308)", line);
       diags_.throw_if_any();
     } catch (const json::parse_error& e) {
       // e.byte is the offset of the error; turn it into a line for the message.
-      int line = 1;
-      for (std::size_t i = 0; i < std::min<std::size_t>(e.byte, text_.size()); ++i)
-        if (text_[i] == '\n') ++line;
+      const int line = line_at(e.byte);
       std::string what = e.what();
       auto pos = what.find("] ");
       if (pos != std::string::npos) what = what.substr(pos + 2);
