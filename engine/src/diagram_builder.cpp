@@ -508,19 +508,19 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
       // Ticks are counted in 64-bit integers and their times are k * base: a period of more
       // than 2^53 base ticks (1e17 s next to 0.01 s) would overflow or lose exactness (an
       // offset is below its period, checked above).
-      std::string base_from;  // the block whose period or offset is the smallest time, which sets the tick
-      for (int b = 0; b < nb && base_from.empty(); ++b) {
+      for (int b = 0; b < nb && d->base_tick_source_.empty(); ++b) {
         const SampleTime& st = blocks[b]->sample_time();
         if (declared[b] && st.is_discrete() && (st.period == smallest || st.offset == smallest))
-          base_from = who(b) + "'s " + (st.period == smallest ? "period" : "offset");
+          d->base_tick_source_ = who(b) + "'s " + (st.period == smallest ? "period" : "offset") + ", " +
+                                 format_number(smallest) + " s";
       }
       for (int b = 0; b < nb; ++b) {
         const SampleTime& st = blocks[b]->sample_time();
         if (st.is_discrete() && !(st.period / base <= kMaxTicks))
           diags.add("sample_time.invalid", block_ptr(b),
                     who(b) + " has sample period " + format_number(st.period) + " s, " + format_number(st.period / base) +
-                        " base ticks of " + format_number(base) + " s (the tick follows from " + base_from + ", " +
-                        format_number(smallest) + " s); at most " + format_number(kMaxTicks) +
+                        " base ticks of " + format_number(base) + " s (the tick follows from " + d->base_tick_source_ +
+                        "); at most " + format_number(kMaxTicks) +
                         " ticks (use a shorter period, or a longer smallest period elsewhere)");
       }
       diags.throw_if_any();

@@ -142,24 +142,10 @@ Simulator::Simulator(const Diagram& diagram, SimulationSettings settings)
   row_.resize(widest);
   if (diagram_.base_period() > 0.0) {
     const double ticks = std::ceil(settings_.t_end / diagram_.base_period() - 1e-9);
-    if (ticks > 9e15) {
-      // Name the block whose period or offset is the shortest: it sets the base tick.
-      std::string shortest;
-      double smallest = std::numeric_limits<double>::infinity();
-      for (int b = 0; b < diagram_.num_blocks(); ++b) {
-        const SampleTime& st = diagram_.block(b).sample_time();
-        if (!st.is_discrete()) continue;
-        for (double v : {st.period, st.offset})
-          if (v > 0.0 && v < smallest) {
-            smallest = v;
-            shortest = "block '" + diagram_.block(b).id() + "' (" + diagram_.block(b).type() + ") has " +
-                       (v == st.period ? "period " : "offset ") + time_text(v) + " s";
-          }
-      }
-      throw settings_error("/simulation/t_end", "t_end / base tick (" + time_text(diagram_.base_period()) + " s: " +
-                                                    shortest + ") is " + time_text(ticks) +
+    if (ticks > 9e15)
+      throw settings_error("/simulation/t_end", "t_end / base tick (" + time_text(diagram_.base_period()) +
+                                                    " s, from " + diagram_.base_tick_source() + ") is " + time_text(ticks) +
                                                     " ticks; at most 9e15 (shorten t_end or use longer periods)");
-    }
     end_tick_ = static_cast<long long>(ticks);
   }
   context_ = diagram_.make_context();

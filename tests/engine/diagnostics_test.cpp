@@ -42,6 +42,27 @@ TEST(Diagnostics, NumberOverflowNamesItsLine) {
             "number is about 1.8e308) (line 3)");
 }
 
+// A base tick too fine names the block that declares the period setting it, not a block listed
+// before it that only inherits that rate (the gain here), in both places it can be refused: a
+// period too many ticks long (the builder), t_end too many ticks long (the simulator).
+TEST(Diagnostics, ABaseTickTooFineNamesTheBlockThatSetsIt) {
+  const auto with = [](const char* hold_period, const char* scope) {
+    return std::string(R"({"blockflow": 1, "simulation": {"t_end": 1},
+      "blocks": [{"id": "c", "type": "constant"}, {"id": "g", "type": "gain"},
+                 {"id": "h", "type": "zero_order_hold", "params": {"period": )") +
+           hold_period + R"(}}, {"id": "s", "type": "scope")" + scope + R"(}],
+      "connections": [{"from": "c.y", "to": "h.u"}, {"from": "h.y", "to": "g.u"}, {"from": "g.y", "to": "s.u1"}]})";
+  };
+  const std::string builder = only(with("1e-300", R"(, "params": {"period": 0.1})"));
+  EXPECT_NE(builder.find("error[sample_time.invalid] /blocks/3: block 's' (scope) has sample period 0.1 s"), std::string::npos)
+      << builder;
+  EXPECT_NE(builder.find("(the tick follows from block 'h' (zero_order_hold)'s period, 1e-300 s)"), std::string::npos)
+      << builder;
+  const std::string simulator = only(with("5e-324", ""));
+  EXPECT_NE(simulator.find("error[sim.value] /simulation/t_end: t_end / base tick"), std::string::npos) << simulator;
+  EXPECT_NE(simulator.find("from block 'h' (zero_order_hold)'s period"), std::string::npos) << simulator;
+}
+
 TEST(Diagnostics, UnknownType) {
   EXPECT_EQ(only(diagram(R"([{"id": "g", "type": "gian"}])", "[]")),
             "error[block.unknown_type] /blocks/0/type: block 'g' has unknown type 'gian' (`blockflow blocks` lists "

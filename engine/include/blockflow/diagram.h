@@ -42,6 +42,9 @@ class Diagram {
   int rate_of(int i) const { return block_rate_[i]; }
   const std::vector<Rate>& rates() const { return rates_; }
   double base_period() const { return base_period_; }  // 0 when there are no discrete rates
+  // What sets the base tick, for messages: "block 'h' (zero_order_hold)'s period, 0.01 s" (the
+  // block that declares the shortest period or offset); "" when there are no discrete rates.
+  const std::string& base_tick_source() const { return base_tick_source_; }
   const std::vector<int>& execution_order() const { return order_; }
   const std::vector<Connection>& connections() const { return connections_; }
   const std::vector<Recorder>& recorders() const { return recorders_; }
@@ -77,6 +80,7 @@ class Diagram {
   std::vector<int> block_rate_;
   std::vector<Rate> rates_;
   double base_period_ = 0.0;
+  std::string base_tick_source_;
   std::vector<int> order_;
   std::vector<Connection> connections_;
   std::vector<Recorder> recorders_;
