@@ -142,7 +142,7 @@ DirectMetrics run_direct_baseline(const DirectSettings& s, const DirectWeights& 
   const long long last_begin = n - static_cast<long long>(std::llround(70.0 / s.Tm));   // the last 7000
   const double h = s.Tm / s.nsub;
   for (long long k = 0; k < n; ++k) {
-    const double t = static_cast<double>(k) * s.Tm;
+    const double t = sample_time(k, s.Tm);
     // 1. measurements and rules (§S8: identifier by sign y, controllers by sign r)
     const double y = plant.theta_load();
     const double r = s.amplitude * std::sin(s.frequency * t);

@@ -13,7 +13,7 @@ void run_open_loop(const OpenLoopSettings& s, double* rows) {
   const long long n = s.periods();
   const double h = s.Tm / s.nsub;
   for (long long k = 0; k < n; ++k) {
-    const double t = static_cast<double>(k) * s.Tm;
+    const double t = sample_time(k, s.Tm);
     const double e_a = s.amplitude * std::sin(s.frequency * t);  // the zero-order hold's sample
     rows[3 * k] = t;
     rows[3 * k + 1] = plant.theta_motor();

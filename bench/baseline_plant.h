@@ -13,8 +13,14 @@
 // Everything is inline so that each baseline compiles into one straight loop, the way one would
 // write it by hand.
 #include <Eigen/Dense>
+#include <cmath>
 
 namespace blockflow::bench {
+
+// The sample time t_k = k Tm as written in decimals: the double nearest k Tm, which is what the
+// engine's tick times are for a decimal period (for Tm = 0.01, k / 100: 35 / 100 = 0.35, where
+// 35 * 0.01 = 0.35000000000000003). Tm must be 1 / n s for a whole n, as it is here.
+inline double sample_time(long long k, double Tm) { return static_cast<double>(k) / std::round(1.0 / Tm); }
 
 struct MotorParams {
   double La = 0.055, Ra = 7.56, Kb = 3.475, Ki = 3.475, Jm = 0.068, Bm = 0.03475;  // SPEC §S1, Table 1

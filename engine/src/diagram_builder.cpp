@@ -36,6 +36,65 @@ std::string format_number(double v) {
 
 std::string width_text(int w) { return w == kInheritWidth ? "unresolved" : std::to_string(w); }
 
+// A time as a short decimal, n / 10^digits with digits <= 15: the fewest digits whose decimal,
+// rounded to the nearest double, is t itself (0.15 -> 15 / 100). False when there is none (a
+// third, 1e-20) or n would pass 2^53.
+bool as_decimal(double t, long long& n, int& digits) {
+  double scale = 1.0;  // 10^digits, exact in a double up to 10^22
+  for (digits = 0; digits <= 15; ++digits, scale *= 10.0) {
+    const double v = std::round(t * scale);
+    if (!(v <= kMaxTicks)) return false;
+    if (v / scale == t) {
+      n = static_cast<long long>(v);
+      return true;
+    }
+  }
+  return false;
+}
+
+long long pow10(int digits) {
+  long long p = 1;
+  for (int i = 0; i < digits; ++i) p *= 10;
+  return p;
+}
+
+// The exact base tick num / den of times that are all short decimals: den = 10^(most digits)
+// and num the greatest common divisor of the times in units of 1/den (g), reduced. den = 0
+// when a time is not such a decimal, a numerator would pass 2^53, or the smallest time would be
+// more than max_ticks ticks (then the base is searched for in floating point).
+struct DecimalTick {
+  long long num = 0, den = 0;
+  int digits = 0;   // of the unit 10^-digits
+  long long g = 0;  // the base in that unit
+  // A period or offset (one of the times) in ticks, exactly.
+  long long ticks(double t) const {
+    long long n = 0;
+    int d = 0;
+    if (t == 0.0 || !as_decimal(t, n, d)) return 0;
+    return n * pow10(digits - d) / g;
+  }
+};
+DecimalTick decimal_tick(const std::vector<double>& times, long long max_ticks) {
+  std::vector<long long> n(times.size());
+  std::vector<int> digits(times.size());
+  int most = 0;
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    if (!as_decimal(times[i], n[i], digits[i])) return {};
+    most = std::max(most, digits[i]);
+  }
+  long long g = 0, smallest = 0;
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    const long long scale = pow10(most - digits[i]);
+    if (n[i] > static_cast<long long>(kMaxTicks) / scale) return {};
+    const long long scaled = n[i] * scale;
+    g = std::gcd(g, scaled);
+    smallest = i == 0 ? scaled : std::min(smallest, scaled);
+  }
+  if (g == 0 || smallest / g > max_ticks) return {};
+  const long long den = pow10(most), r = std::gcd(g, den);
+  return {g / r, den / r, most, g};
+}
+
 }  // namespace
 
 void DiagramBuilder::add_block(std::string id, std::unique_ptr<Block> block, std::string pointer) {
@@ -476,9 +535,20 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
       times.push_back(st.period);
       if (st.offset > 0) times.push_back(st.offset);
     }
+    DecimalTick dec;  // den = 0: the base is not an exact decimal
     if (!times.empty()) {
       const double smallest = *std::min_element(times.begin(), times.end());
       double base = 0;
+      // First as decimals: periods written 0.5 and 0.3 have the exact base 1/10, and tick k is at
+      // the double nearest k/10 (5/10 = 0.5, 9/10 = 0.9). The search below would find 0.3/3 =
+      // 0.09999999999999999 and put the 0.5 s rate's hits an ulp early (5 of them at
+      // 0.49999999999999994), where a step at t = 1 or a join on time would miss them.
+      dec = decimal_tick(times, kMaxBaseTicksPerPeriod);
+      if (dec.den > 0) {
+        d->tick_num_ = dec.num;
+        d->tick_den_ = dec.den;
+        base = static_cast<double>(dec.num) / static_cast<double>(dec.den);
+      }
       for (long long q = 1; q <= kMaxBaseTicksPerPeriod && base == 0; ++q) {
         const double cand = smallest / static_cast<double>(q);
         bool ok = true;
@@ -538,8 +608,8 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
         Rate rate;
         rate.period = st.period;
         rate.offset = st.offset;
-        rate.period_ticks = std::llround(st.period / d->base_period_);
-        rate.offset_ticks = std::llround(st.offset / d->base_period_);
+        rate.period_ticks = dec.den > 0 ? dec.ticks(st.period) : std::llround(st.period / d->base_period_);
+        rate.offset_ticks = dec.den > 0 ? dec.ticks(st.offset) : std::llround(st.offset / d->base_period_);
         d->rates_.push_back(rate);
         r = static_cast<int>(d->rates_.size()) - 1;
       }

@@ -418,11 +418,12 @@ void Simulator::advance(double t_stop) {
     if (base > 0.0) {
       if (next_tick_from_ != context_.tick) {
         next_tick_ = next_event_tick(context_.tick);
+        next_tick_time_ = diagram_.tick_time(next_tick_);
         next_tick_from_ = context_.tick;
       }
       const long long k = next_tick_;
       if (k < end_tick_) {
-        const double tk = static_cast<double>(k) * base;
+        const double tk = next_tick_time_;
         if (tk <= target) {
           target = tk;
           target_is_tick = true;

@@ -34,7 +34,7 @@ TEST(OpenLoopBaseline, equals_the_engine_running_dc_motor_open_loop_json) {
   ASSERT_EQ(e.size(), baseline.size());
   double worst = 0.0, largest = 0.0;
   for (std::size_t i = 0; i < e.size(); i += 3) {
-    ASSERT_EQ(e[i], baseline[i]) << "row " << i / 3;  // both t_k = k Tm
+    ASSERT_EQ(e[i], baseline[i]) << "row " << i / 3;  // both t_k = the double nearest k Tm
     for (std::size_t c = 1; c < 3; ++c) {
       worst = std::max(worst, std::fabs(e[i + c] - baseline[i + c]));
       largest = std::max(largest, std::fabs(baseline[i + c]));

@@ -6,6 +6,7 @@
 #include "blockflow/diagram_builder.h"
 #include "blockflow/simulator.h"
 #include "engine/test_blocks.h"
+#include "support/test_util.h"
 
 namespace blockflow::testing {
 namespace {
@@ -46,8 +47,59 @@ TEST(Scheduling, HitTimesDoNotDrift) {
   double summed = 0.0;
   for (int k = 0; k < 50000; ++k) summed += 0.01;
   EXPECT_GT(std::fabs(summed - 500.0), 1e-10);  // what float addition would have done
-  EXPECT_EQ(tr.t.back(), 49999 * 0.01);
-  EXPECT_EQ(tr.rows.back()[0], 49999 * 0.01);
+  for (int k = 0; k < 50000; ++k) ASSERT_EQ(tr.t[k], decimal(k, 2)) << k;  // the decimal k / 100 itself
+  EXPECT_EQ(tr.rows.back()[0], decimal(49999, 2));
+}
+
+// A rate elsewhere in the diagram does not move a block's hits. Periods 0.5 and 0.3 have the
+// base tick 1/10; searched in floating point it would be 0.3 / 3 = 0.09999999999999999 and the
+// 0.5 s hits would fall an ulp early (0.49999999999999994, 0.9999999999999999), so that the hold
+// at t = 1 would still read the step at t = 1 as 0. Expected by hand: rows at 0, 0.5, 1, 1.5
+// (the decimals), the hold 0, 0, 1, 1.
+TEST(Scheduling, AnUnrelatedRateDoesNotShiftHitTimes) {
+  const auto r = run_json(R"({"blockflow": 1, "simulation": {"t_end": 2.0}, "blocks": [
+      {"id": "st", "type": "step", "params": {"time": 1.0}},
+      {"id": "ctl", "type": "zero_order_hold", "params": {"period": 0.5}},
+      {"id": "log", "type": "scope", "params": {"period": 0.5}},
+      {"id": "c", "type": "constant"},
+      {"id": "other", "type": "unit_delay", "params": {"period": 0.3}}],
+    "connections": [{"from": "st", "to": "ctl"}, {"from": "ctl", "to": "log"}, {"from": "c", "to": "other"}]})");
+  const auto& tr = r.recorder.trace("log");
+  ASSERT_EQ(tr.t.size(), 4u);
+  const double expected[] = {0.0, 0.0, 1.0, 1.0};
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(tr.t[k], decimal(5 * k, 1)) << k;
+    EXPECT_EQ(tr.rows[k][0], expected[k]) << "t = " << tr.t[k];
+  }
+}
+
+// Ticks of a decimal period land on the decimals, so a step exactly on a sample is seen at that
+// sample: period 0.15, step at 0.45 (3 * 0.15 would be 0.44999999999999996). And the 0.6 and 0.9
+// rates' common tick 0.3 puts the 0.9 s hits at 0.9, 1.8, 2.7 (not 3 * 0.3 = 0.8999999999999999).
+TEST(Scheduling, TicksOfDecimalPeriodsAreTheDecimals) {
+  const auto r = run_json(R"({"blockflow": 1, "simulation": {"t_end": 1.0}, "blocks": [
+      {"id": "st", "type": "step", "params": {"time": 0.45}},
+      {"id": "z", "type": "zero_order_hold", "params": {"period": 0.15}},
+      {"id": "log", "type": "scope", "params": {"period": 0.15}}],
+    "connections": [{"from": "st", "to": "z"}, {"from": "z", "to": "log"}]})");
+  const auto& tr = r.recorder.trace("log");
+  ASSERT_EQ(tr.t.size(), 7u);  // 0, 0.15, ..., 0.9
+  for (int k = 0; k < 7; ++k) {
+    EXPECT_EQ(tr.t[k], decimal(15 * k, 2)) << k;
+    EXPECT_EQ(tr.rows[k][0], k >= 3 ? 1.0 : 0.0) << "t = " << tr.t[k];
+  }
+  const auto two = run_json(R"({"blockflow": 1, "simulation": {"t_end": 3.0}, "blocks": [
+      {"id": "c", "type": "clock"},
+      {"id": "fast", "type": "zero_order_hold", "params": {"period": 0.6}},
+      {"id": "slow", "type": "zero_order_hold", "params": {"period": 0.9}},
+      {"id": "log", "type": "scope", "params": {"period": 0.9}}],
+    "connections": [{"from": "c", "to": "fast"}, {"from": "c", "to": "slow"}, {"from": "slow", "to": "log"}]})");
+  const auto& slow = two.recorder.trace("log");
+  ASSERT_EQ(slow.t.size(), 4u);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(slow.t[k], decimal(9 * k, 1)) << k;
+    EXPECT_EQ(slow.rows[k][0], decimal(9 * k, 1)) << k;  // the clock read at the hit
+  }
 }
 
 // Two rates and an offset: every hit at exactly offset + n period, counts by hand.

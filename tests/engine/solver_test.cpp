@@ -7,6 +7,7 @@
 #include "blockflow/diagram_builder.h"
 #include "blockflow/simulator.h"
 #include "engine/test_blocks.h"
+#include "support/test_util.h"
 
 namespace blockflow::testing {
 namespace {
@@ -152,7 +153,7 @@ TEST(Dopri45, LandsExactlyOnDiscreteHitsAndTEnd) {
   const auto& tr = rec.trace("probe");
   ASSERT_EQ(tr.t.size(), 11u);  // 0, 0.3, ..., 3.0
   for (std::size_t k = 0; k < tr.t.size(); ++k) {
-    EXPECT_EQ(tr.t[k], static_cast<double>(k) * 0.3);
+    EXPECT_EQ(tr.t[k], decimal(3 * static_cast<long long>(k), 1));  // 0.9, not 3 * 0.3 = 0.8999999999999999
     EXPECT_NEAR(tr.rows[k][0], std::exp(-0.5 * tr.t[k]), 1e-7);
   }
   EXPECT_EQ(sim.context().t, 3.05);

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -58,6 +59,8 @@ std::vector<Diagnostic> rejection(const std::string& json_text) {
   ADD_FAILURE() << "the diagram was accepted but should have been rejected:\n" << json_text;
   return {};
 }
+
+double decimal(long long n, int digits) { return std::strtod((std::to_string(n) + "e-" + std::to_string(digits)).c_str(), nullptr); }
 
 int run_shell(const std::string& command, std::string* output) {
   FILE* p = popen((command + " 2>&1").c_str(), "r");

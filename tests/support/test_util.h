@@ -35,6 +35,10 @@ int run_cli(const std::string& args, std::string* output = nullptr);
 // + stderr in *output.
 int run_shell(const std::string& command, std::string* output = nullptr);
 
+// The decimal n * 10^-digits as the C library reads it (correctly rounded): decimal(3, 1) is the
+// double 0.3 a diagram means by "0.3", independently of any multiplication.
+double decimal(long long n, int digits);
+
 // A fixture with a fresh folder per test, <tmp>/blockflow_<suite>_<test>, removed afterwards.
 class TempFolderTest : public ::testing::Test {
  protected:

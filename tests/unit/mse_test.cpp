@@ -89,10 +89,10 @@ TEST(Mse, ZeroOutputAgainstARampIsOneHundredPercent) {
   for (std::size_t k = 1; k < y.size(); ++k) EXPECT_NEAR(y[k], 100.0, 1e-12) << "k = " << k;
 }
 
-// The window [from, to) takes the sample at `from` and not the one at `to`, even when the tick's
-// time rounds below the decimal: at period 0.3 the ticks are k * 0.3, and 3 * 0.3 =
-// 0.8999999999999999 < 0.9 and 6 * 0.3 = 1.7999999999999998 < 1.8. With r = 1, y = clock and
-// [0.9, 1.8) the samples are t = 0.9, 1.2, 1.5 (3 of them):
+// The window [from, to) takes the sample at `from` and not the one at `to`. At period 0.3 the
+// ticks are the decimals 0.9 and 1.8 themselves (3 * 0.3 would be 0.8999999999999999 and
+// 6 * 0.3 1.7999999999999998, which the window's 1e-9 slack also absorbs). With r = 1, y = clock
+// and [0.9, 1.8) the samples are t = 0.9, 1.2, 1.5 (3 of them):
 //   100 * ((1 - 0.9)^2 + (1 - 1.2)^2 + (1 - 1.5)^2) / 3 = 100 * (0.01 + 0.04 + 0.25) / 3 = 10 %
 // (without the sample at 0.9: 14.5 %; with the one at 1.8: 100 * 0.94 / 4 = 23.5 %).
 TEST(Mse, WindowIncludesFromAndExcludesTo) {
@@ -102,8 +102,8 @@ TEST(Mse, WindowIncludesFromAndExcludesTo) {
   auto r = run_json(text);
   const auto& tr = r.recorder.trace("log");
   ASSERT_EQ(tr.t.size(), 10u);  // hits 0, 0.3, ..., 2.7
-  ASSERT_LT(tr.t[3], 0.9);      // the rounding the window has to absorb
-  ASSERT_LT(tr.t[6], 1.8);
+  ASSERT_EQ(tr.t[3], 0.9);      // on the boundaries exactly
+  ASSERT_EQ(tr.t[6], 1.8);
   const Measured m = measure(text);
   EXPECT_EQ(m.samples, 3.0);
   EXPECT_NEAR(metric(m, "m"), 10.0, 1e-9);

@@ -42,6 +42,14 @@ class Diagram {
   int rate_of(int i) const { return block_rate_[i]; }
   const std::vector<Rate>& rates() const { return rates_; }
   double base_period() const { return base_period_; }  // 0 when there are no discrete rates
+  // The time of base tick k. When every period and offset is a short decimal (0.15, 0.3, 1e-3)
+  // the base is an exact fraction num / den and this is the double nearest k num / den (3 ticks
+  // of 0.15 are 0.45, where 3 * 0.15 is 0.44999999999999996); otherwise k * base_period().
+  double tick_time(long long k) const {
+    if (tick_den_ > 0 && k <= kExactTicks / tick_num_)
+      return static_cast<double>(k * tick_num_) / static_cast<double>(tick_den_);
+    return static_cast<double>(k) * base_period_;
+  }
   // What sets the base tick, for messages: "block 'h' (zero_order_hold)'s period, 0.01 s" (the
   // block that declares the shortest period or offset); "" when there are no discrete rates.
   const std::string& base_tick_source() const { return base_tick_source_; }
@@ -80,6 +88,9 @@ class Diagram {
   std::vector<int> block_rate_;
   std::vector<Rate> rates_;
   double base_period_ = 0.0;
+  // The base as an exact fraction (tick_time), den 0 when it is not one.
+  static constexpr long long kExactTicks = 9007199254740992LL;  // 2^53: k num is exact
+  long long tick_num_ = 0, tick_den_ = 0;
   std::string base_tick_source_;
   std::vector<int> order_;
   std::vector<Connection> connections_;

@@ -122,6 +122,7 @@ class Simulator {
   std::vector<int> record_begin_;       // recorder i's are record_index_[record_begin_[i], record_begin_[i + 1])
   long long end_tick_ = 0;              // first tick at or after t_end (hits are below it)
   long long next_tick_ = 0, next_tick_from_ = -1;  // next_event_tick(next_tick_from_), cached
+  double next_tick_time_ = 0.0;                     // its time, diagram_.tick_time(next_tick_)
   long long steps_ = 0, major_steps_ = 0;
   long long short_steps_ = 0;  // consecutive major steps shorter than short_step_ (a stalled run)
   double short_step_ = 0.0;    // min(min_step, max_step / 4)
