@@ -12,6 +12,8 @@
 #include <string_view>
 #include <unordered_map>
 
+#include "suggest.h"
+
 namespace blockflow {
 
 namespace {
@@ -26,6 +28,12 @@ std::string port_list(const std::vector<Port>& ports) {
   std::string s;
   for (const auto& p : ports) s += (s.empty() ? "" : ", ") + p.name;
   return s;
+}
+
+std::vector<std::string> port_names(const std::vector<Port>& ports) {
+  std::vector<std::string> names;
+  for (const auto& p : ports) names.push_back(p.name);
+  return names;
 }
 
 std::string format_number(double v) {
@@ -199,6 +207,7 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
       fp = F.output_index(e.from.port);
       if (fp < 0) {
         std::string hint = F.input_index(e.from.port) >= 0 ? "; '" + e.from.port + "' is an input, connections go from an output" : "";
+        if (hint.empty()) hint = detail::did_you_mean(e.from.port, port_names(F.outputs()));
         diags.add("connect.unknown_port", e.pointer + "/from",
                   who(fb) + " has no output '" + e.from.port + "'" + hint + "; outputs: " + port_list(F.outputs()));
       }
@@ -212,6 +221,7 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
       tp = T.input_index(e.to.port);
       if (tp < 0) {
         std::string hint = T.output_index(e.to.port) >= 0 ? "; '" + e.to.port + "' is an output, connections go to an input" : "";
+        if (hint.empty()) hint = detail::did_you_mean(e.to.port, port_names(T.inputs()));
         diags.add("connect.unknown_port", e.pointer + "/to",
                   who(tb) + " has no input '" + e.to.port + "'" + hint + "; inputs: " + port_list(T.inputs()));
       }

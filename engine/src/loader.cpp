@@ -13,6 +13,7 @@
 #include "blockflow/block.h"
 #include "blockflow/diagram_spec.h"
 #include "json_lines.h"
+#include "suggest.h"
 
 namespace blockflow {
 
@@ -50,28 +51,7 @@ std::string type_name(const json& v) {
   }
 }
 
-// Levenshtein distance, for "did you mean".
-std::size_t distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    cur[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j)
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
-    std::swap(prev, cur);
-  }
-  return prev[b.size()];
-}
-
-std::string suggest(const std::string& word, const std::vector<std::string>& known) {
-  std::string best;
-  std::size_t best_d = 3;
-  for (const auto& k : known) {
-    std::size_t d = distance(word, k);
-    if (d < best_d) { best_d = d; best = k; }
-  }
-  return best.empty() ? "" : "; did you mean '" + best + "'?";
-}
+std::string suggest(const std::string& word, const std::vector<std::string>& known) { return detail::did_you_mean(word, known); }
 
 std::string list(const std::vector<std::string>& v) {
   std::string s;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cctype>
 
+#include "suggest.h"
+
 namespace blockflow {
 
 int BlockConfig::highest_numbered_input() const {
@@ -101,9 +103,14 @@ Params Registry::check_params(const BlockTypeInfo& info, const std::string& bloc
     auto spec = std::find_if(info.params.begin(), info.params.end(), [&](const ParamSpec& p) { return p.name == name; });
     if (spec == info.params.end()) {
       std::string known;
-      for (const auto& p : info.params) known += (known.empty() ? "" : ", ") + p.name;
+      std::vector<std::string> names;
+      for (const auto& p : info.params) {
+        known += (known.empty() ? "" : ", ") + p.name;
+        names.push_back(p.name);
+      }
       diags.add("param.unknown", pointer + "/" + name,
-                who + " has no parameter '" + name + "'; known: " + (known.empty() ? "(none)" : known));
+                who + " has no parameter '" + name + "'" + detail::did_you_mean(name, names) + "; known: " +
+                    (known.empty() ? "(none)" : known));
       continue;
     }
     std::string e = check_param_value(*spec, value);
@@ -128,16 +135,26 @@ Params Registry::check_params(const BlockTypeInfo& info, const std::string& bloc
   return Params(values);
 }
 
+std::string Registry::type_hint(const std::string& type) const {
+  std::vector<std::string> names;
+  for (const auto& [name, i] : types_) names.push_back(name);
+  // The nearest spelling ("dc_moter", "Sine"), else the types that contain the word or are
+  // contained in it ("gains"; "lowpass" for a plugin's "lowpass_filter").
+  std::string hint = detail::did_you_mean(type, names), near;
+  if (hint.empty()) {
+    for (const auto& name : names)
+      if (name.find(type) != std::string::npos || type.find(name) != std::string::npos) near += (near.empty() ? "" : ", ") + name;
+    if (!near.empty()) hint = "; did you mean: " + near;
+  }
+  return hint;
+}
+
 std::unique_ptr<Block> Registry::create(const std::string& type, BlockConfig config, const nlohmann::json& raw_params,
                                         const std::string& block_pointer, Diagnostics& diags) const {
   const BlockTypeInfo* info = find(type);
   if (!info) {
-    std::string near;
-    for (const auto& [name, i] : types_)
-      if (name.find(type) != std::string::npos || type.find(name) != std::string::npos) near += (near.empty() ? "" : ", ") + name;
     diags.add("block.unknown_type", block_pointer + "/type",
-              "block '" + config.id + "' has unknown type '" + type + "'" +
-                  (near.empty() ? "" : "; did you mean: " + near) +
+              "block '" + config.id + "' has unknown type '" + type + "'" + type_hint(type) +
                   " (`blockflow blocks` lists the types; a plugin's types need the plugin loaded: the diagram's "
                   "\"plugins\" or --plugin)");
     return nullptr;

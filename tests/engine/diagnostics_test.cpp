@@ -64,16 +64,43 @@ TEST(Diagnostics, ABaseTickTooFineNamesTheBlockThatSetsIt) {
 }
 
 TEST(Diagnostics, UnknownType) {
-  EXPECT_EQ(only(diagram(R"([{"id": "g", "type": "gian"}])", "[]")),
-            "error[block.unknown_type] /blocks/0/type: block 'g' has unknown type 'gian' (`blockflow blocks` lists "
+  EXPECT_EQ(only(diagram(R"([{"id": "g", "type": "xyzzy"}])", "[]")),
+            "error[block.unknown_type] /blocks/0/type: block 'g' has unknown type 'xyzzy' (`blockflow blocks` lists "
             "the types; a plugin's types need the plugin loaded: the diagram's \"plugins\" or --plugin) (line 2)");
+}
+
+// A misspelt name gets the nearest known one: a changed, missing or extra letter, two letters
+// swapped, or another case.
+TEST(Diagnostics, MisspeltTypesParametersAndPortsGetTheNearestName) {
+  const auto type_hint = [](const std::string& type) {
+    const std::string m = only(diagram(R"([{"id": "g", "type": ")" + type + R"("}])", "[]"));
+    const auto at = m.find("did you mean '");
+    return at == std::string::npos ? m : m.substr(at + 14, m.find('\'', at + 14) - at - 14);
+  };
+  EXPECT_EQ(type_hint("gian"), "gain");                      // swapped
+  EXPECT_EQ(type_hint("dc_moter"), "dc_motor");              // changed
+  EXPECT_EQ(type_hint("intgrator"), "integrator");           // missing
+  EXPECT_EQ(type_hint("unit_dealy"), "unit_delay");          // swapped
+  EXPECT_EQ(type_hint("zero_order_hld"), "zero_order_hold");  // missing
+  EXPECT_EQ(type_hint("Sine"), "sine");                      // case
+  EXPECT_EQ(only(diagram(R"([{"id": "c", "type": "constant", "params": {"valeu": 2}}])", "[]")),
+            "error[param.unknown] /blocks/0/params/valeu: block 'c' (constant) has no parameter 'valeu'; did you "
+            "mean 'value'?; known: value (line 2)");
+  const auto wired = [](const std::string& from, const std::string& to) {
+    return only(diagram(R"([{"id": "c", "type": "constant"}, {"id": "g", "type": "gain"}])",
+                        R"([{"from": ")" + from + R"(", "to": ")" + to + R"("}])"));
+  };
+  const std::string out = wired("c.Y", "g.u");
+  EXPECT_NE(out.find("block 'c' (constant) has no output 'Y'; did you mean 'y'?; outputs: y"), std::string::npos) << out;
+  const std::string in = wired("c.y", "g.inp");
+  EXPECT_NE(in.find("block 'g' (gain) has no input 'inp'; inputs: u"), std::string::npos) << in;  // nothing near
 }
 
 TEST(Diagnostics, UnknownParameterListsTheKnownOnes) {
   EXPECT_EQ(only(diagram(R"([{"id": "g", "type": "saturation", "params": {"lower": -1, "uper": 2}},
                              {"id": "c", "type": "constant"}])",
                          R"([{"from": "c.y", "to": "g.u"}])")),
-            "error[param.unknown] /blocks/0/params/uper: block 'g' (saturation) has no parameter 'uper'; known: "
+            "error[param.unknown] /blocks/0/params/uper: block 'g' (saturation) has no parameter 'uper'; did you mean 'upper'?; known: "
             "lower, upper (line 2)");
 }
 

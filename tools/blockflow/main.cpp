@@ -487,7 +487,8 @@ int cmd_blocks(const std::string& type, bool markdown, const std::vector<std::st
   }
   const bf::BlockTypeInfo* info = registry.find(type);
   if (!info) {
-    std::fprintf(stderr, "error[block.unknown_type] no block type '%s'; `blockflow blocks` lists them\n", type.c_str());
+    std::fprintf(stderr, "error[block.unknown_type] no block type '%s'%s; `blockflow blocks` lists them\n", type.c_str(),
+                 registry.type_hint(type).c_str());
     return kExitInvalid;
   }
   std::printf("%s (%s, from %s)\n\n%s\n\n", info->type.c_str(), info->category.c_str(), info->owner.c_str(), info->doc.c_str());

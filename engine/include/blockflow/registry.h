@@ -82,6 +82,9 @@ class Registry {
   // taken, and ("registry.invalid") for an empty name, a missing factory or a bad schema.
   void add(BlockTypeInfo info);
   const BlockTypeInfo* find(const std::string& type) const;
+  // For a type that is not registered: "; did you mean 'dc_motor'?" (the nearest spelling), or
+  // "; did you mean: gain, gain_schedule" (the types containing it or contained in it), or "".
+  std::string type_hint(const std::string& type) const;
   std::vector<const BlockTypeInfo*> types() const;  // sorted by name
 
   // Owner recorded for the types added from now on ("builtin" until changed).
