@@ -85,6 +85,32 @@ awk '/^```$/ { if (inb) { inb = 0; exit } } inb { print } /^error\[param.value\]
 [ -s "$work/doc.err" ] || fail "docs/plugins.md: no error block"
 cmp -s "$work/doc.err" "$work/last.out" || { diff "$work/doc.err" "$work/last.out"; fail "docs/plugins.md: the error output differs"; }
 
+# docs/plugins.md, "Second example: blocks with state", word for word in another empty folder:
+# its sh blocks in order, the last expected to fail with the two errors the guide shows; the run
+# must write the CSV the guide shows (the discrete low-pass exact, the rk4 lag to its digits).
+mkdir "$work/second"
+awk -v dir="$work/second" '/^## Second example/ { on = 1; next } on && /^## / { on = 0 }
+  on && /^```sh$/ { inb = 1; n++; next } inb && /^```$/ { inb = 0; next }
+  inb { print > (dir "/block" n ".sh") }
+  END { print n > (dir "/blocks") }' "$doc"
+n=$(cat "$work/second/blocks")
+[ "$n" -ge 3 ] || fail "docs/plugins.md: expected at least 3 sh blocks in the second example, found $n"
+: >"$work/second.sh"
+i=1
+while [ "$i" -lt "$n" ]; do cat "$work/second/block$i.sh" >>"$work/second.sh"; i=$((i + 1)); done
+echo "sh '$work/second/block$n.sh' >'$work/second.out' 2>&1 && exit 1; true" >>"$work/second.sh"
+mkdir "$work/second/run"
+(cd "$work/second/run" && PATH="$prefix/bin:$PATH" sh -e "$work/second.sh") >"$work/second.log" 2>&1 ||
+  { cat "$work/second.log"; fail "docs/plugins.md: the second example does not run as written"; }
+csv2=$(find "$work/second/run" -path '*/out/filters/log.csv' | head -n 1)
+[ -n "$csv2" ] || { cat "$work/second.log"; fail "docs/plugins.md: the second example wrote no out/filters/log.csv"; }
+awk '/^```$/ { if (inb) { inb = 0; exit } } inb { print } /^t,lp\[0\]/ && prev == "```" { inb = 1; print } { prev = $0 }' "$doc" >"$work/second.csv"
+[ -s "$work/second.csv" ] || fail "docs/plugins.md: no CSV block starting with t,lp[0]"
+cmp -s "$work/second.csv" "$csv2" || { diff "$work/second.csv" "$csv2"; fail "docs/plugins.md: the second example's CSV differs from the run's"; }
+awk '/^```$/ { if (inb) { inb = 0; exit } } inb { print } /^error\[param.value\] \/blocks\/1\/params\/offset/ && prev == "```" { inb = 1; print } { prev = $0 }' "$doc" >"$work/second.err"
+[ -s "$work/second.err" ] || fail "docs/plugins.md: no error block in the second example"
+cmp -s "$work/second.err" "$work/second.out" || { diff "$work/second.err" "$work/second.out"; fail "docs/plugins.md: the second example's errors differ"; }
+
 # docs/plugins.md, "Embedding the engine": its embed.cpp and CMakeLists.txt, built against the
 # prefix, run on a diagram of built-in blocks only: 2 integrated from 0 is 2 t, exactly with
 # rk4; the scope's last row is at t = 1.5 (none at t_end).
@@ -112,5 +138,6 @@ out=$("$work/embed/build/embed" "$work/embed/ramp.json") || fail "embed ramp.jso
 grep -q "error\[block.unknown_type\]" "$work/embed.err" || { cat "$work/embed.err"; fail "embed: no error for the plugin's block type"; }
 
 echo "docs/plugins.md steps 1-4 ran as written; CSV and error output as documented"
+echo "docs/plugins.md second example (lowpass, lag) ran as written; CSV and errors as documented"
 echo "docs/plugins.md embedding example built and ran: $out"
 echo "installed, built examples/plugin against $prefix, ran wheel.json: 20 rows match the closed form"
