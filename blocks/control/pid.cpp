@@ -62,8 +62,12 @@ void register_pid(Registry& registry) {
   info.doc =
       "Discrete parallel PID: e = reference - measurement (or the error input), I(k) = I(k-1) + Tm e(k), "
       "D(k) = a D(k-1) + (1 - a)(e(k) - e(k-1))/Tm with a = Nf/(Nf + Tm), u = Kp e + Ki I + Kd D, clipped to "
-      "[lower, upper] when given, with clamping anti-windup (the integral holds while the output is clipped and "
-      "the error pushes further). States start at 0.";
+      "[lower, upper] when given, with clamping anti-windup: at a hit where u (computed with the new I(k)) is "
+      "beyond a limit and Ki e pushes it further, the stored integral keeps I(k-1), and the output is u clipped "
+      "(not recomputed from the kept integral). States start at 0, so the first hit's D sees e(0) - 0 (a "
+      "derivative kick when e(0) != 0). Against Simulink's Discrete PID Controller: its default integrator is "
+      "forward Euler, I(k) = I(k-1) + Tm e(k-1), one sample behind this backward-Euler sum; its filter "
+      "coefficient N (1/s) is 1/Nf here.";
   info.inputs = {{"reference", "1", "set point r (unless error_input)"},
                  {"measurement", "1", "measured output y (unless error_input)"},
                  {"error", "1", "e = r - y (only with error_input)"}};

@@ -35,7 +35,9 @@ void register_unit_delay(Registry& registry) {
   info.doc =
       "Delays by one sample: at each hit t_k = offset + k period (s), y(t_k) = u(t_(k-1)), and "
       "y(t_0) = initial, and y = initial before t_0 too when offset > 0; y is held between hits. The output depends on the state only, so the "
-      "block breaks algebraic loops. Width from `initial` when it has several elements, else from u.";
+      "block breaks algebraic loops. Width from `initial` when it has several elements, else from u. "
+      "Blocks that inherit its rate (a gain after it) run at its hits only, so before the first hit (offset > 0) "
+      "they output 0, not a function of `initial`.";
   info.inputs = {{"u", "n", "signal to delay"}};
   info.outputs = {{"y", "n", "u one sample ago"}};
   info.params = {param("period", ParamType::Number).positive().unit("s").doc("sample period"),

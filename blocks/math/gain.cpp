@@ -32,7 +32,9 @@ void register_gain(Registry& registry) {
   info.category = "math";
   info.doc =
       "Multiplies by a gain. A number k scales every element: y = k u, y as wide as u. A p x m "
-      "matrix K maps: y = K u, with u of width m and y of width p. Units: those of k times those of u.";
+      "matrix K maps: y = K u, with u of width m and y of width p; a vector k = [k1, ..., km] is a 1 x m "
+      "matrix, so y = k1 u1 + ... + km um, one number (unlike Simulink's default element-wise K.*u; for "
+      "element-wise gains use `product` with a constant vector). Units: those of k times those of u.";
   info.inputs = {{"u", "n, or cols of k", "signal to scale"}};
   info.outputs = {{"y", "n, or rows of k", "k u"}};
   info.params = {param("k", ParamType::Matrix).def(1).doc("gain: a number, or a matrix (array of rows)")};

@@ -52,7 +52,9 @@ void register_product(Registry& registry) {
   info.doc =
       "Multiplies and divides elementwise: y = 1 op1 u1 op2 u2 ... with op_i the i-th character "
       "of `ops`, '*' or '/' (so ops \"/\" gives 1/u1). Inputs all of one width n, or of width 1, "
-      "which applies to every element. Units: the product of the inputs' units.";
+      "which applies to every element. Units: the product of the inputs' units. A division by 0 gives an "
+      "infinite or NaN output, which stops the run (run.nonfinite, exit 3, naming this block and the time) "
+      "where Simulink would carry Inf or NaN on.";
   info.inputs = {{"u1 ... un", "n or 1", "one input per operator"}};
   info.outputs = {{"y", "n", "the product"}};
   info.params = {param("ops", ParamType::String)

@@ -247,7 +247,9 @@ void register_scope(Registry& registry) {
       "Records its inputs for the observers (memory, CSV files), one column per element, named by "
       "`labels` or by the signal's source (\"block.port\", \"block.port[i]\" for vectors). Without "
       "`period` it records at every major step, t = 0 and t_end included; with it, at t = offset + "
-      "k period (s) below t_end. At most 100 000 columns. Each entry of `plots` is an image of the "
+      "k period (s) below t_end. A scope without `period` is a continuous block: in a diagram of discrete "
+      "blocks only it makes the run take steps of max_step (default t_end/1000) and record at each; give it the "
+      "blocks' period to record at their hits (a Simulink scope inherits its input's rate). At most 100 000 columns. Each entry of `plots` is an image of the "
       "recorded signals: `blockflow run` writes a gnuplot script for it beside the CSV and, when gnuplot is "
       "installed, renders the PNG or SVG.";
   info.inputs = {{"u1 ... un", "any", "signals to record"}};
