@@ -573,14 +573,28 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
         if (ok) base = cand;
       }
       if (base == 0) {
+        // Each distinct period and offset with the block that declares it (else one inheriting it).
         std::string ps, ptr;
-        for (double t : times) ps += (ps.empty() ? "" : ", ") + format_number(t);
+        std::vector<double> listed;
+        for (double t : times) {
+          if (std::find(listed.begin(), listed.end(), t) != listed.end()) continue;
+          listed.push_back(t);
+          int owner = -1;
+          for (int pass = 0; pass < 2 && owner < 0; ++pass)
+            for (int b = 0; b < nb && owner < 0; ++b) {
+              const SampleTime& st = blocks[b]->sample_time();
+              if (st.is_discrete() && (pass == 1 || declared[b]) && (st.period == t || st.offset == t)) owner = b;
+            }
+          ps += (ps.empty() ? "" : ", ") + format_number(t) + " s";
+          if (owner >= 0)
+            ps += " (" + who(owner) + "'s " + (blocks[owner]->sample_time().period == t ? "period" : "offset") + ")";
+        }
         for (int b = 0; b < nb && ptr.empty(); ++b)
           if (blocks[b]->sample_time().is_discrete() && blocks[b]->sample_time().period != smallest &&
               blocks[b]->sample_time().offset != smallest)
             ptr = block_ptr(b);
         diags.add("sample_time.incommensurate", ptr,
-                  "the sample periods and offsets (" + ps + " s) have no common base tick of at least smallest/" +
+                  "the sample periods and offsets " + ps + " have no common base tick of at least smallest/" +
                       std::to_string(kMaxBaseTicksPerPeriod) + "; use periods that are multiples of a common step");
         diags.throw_if_any();
       }

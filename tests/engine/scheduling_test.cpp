@@ -159,6 +159,10 @@ TEST(Scheduling, APeriodOffAMultipleByMoreThanRoundOffIsRefused) {
     FAIL() << "0.1 and 0.0333333333 accepted";
   } catch (const DiagramError& e) {
     EXPECT_TRUE(e.has("sample_time.incommensurate")) << e.what();
+    // The message names the block behind each time, not just the numbers.
+    const std::string m = e.what();
+    EXPECT_NE(m.find("0.1 s (block 'slow_clock' ("), std::string::npos) << m;
+    EXPECT_NE(m.find("0.0333333333 s (block 'fast' ("), std::string::npos) << m;
   }
   auto d = two_rates(0.1, 1.0 / 30.0);
   Simulator sim(*d, settings(3.0));
