@@ -167,7 +167,9 @@ Scope::Scope(const BlockConfig& config) {
     // Each label is a CSV column name: no separator, quote or control character, none twice.
     for (std::size_t i = 0; i < labels_.size(); ++i) {
       const std::string& l = labels_[i];
-      if (l.empty() || has_control_character(l) || l.find_first_of(",\"") != std::string::npos)
+      if (l.empty())
+        throw ParamError("labels", "expected a non-empty column name, got label " + std::to_string(i + 1) + " \"\"");
+      if (has_control_character(l) || l.find_first_of(",\"") != std::string::npos)
         throw ParamError("labels", "expected column names without ',', '\"' or control characters, got label " +
                                        std::to_string(i + 1) + " " + nlohmann::json(l).dump());
       for (std::size_t j = 0; j < i; ++j)

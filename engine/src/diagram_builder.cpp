@@ -242,7 +242,7 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
   }
   for (int b = 0; b < nb; ++b)
     for (int i = 0; i < blocks[b]->num_inputs(); ++i)
-      if (source[b][i].first < 0 && !partly_wired.count(blocks[b]->id()))
+      if (source[b][i].first < 0 && !partly_wired.count(blocks[b]->id()) && !miswired_.count(blocks[b]->id()))
         diags.add("connect.unconnected", block_ptr(b),
                   "input " + blocks[b]->id() + "." + blocks[b]->input(i).name + " of " + who(b) +
                       " is not connected; every input needs a source (use a constant block for a fixed value)");
@@ -797,6 +797,7 @@ std::unique_ptr<Diagram> build_diagram(const DiagramSpec& spec, const Registry& 
     else builder.ignore_block(bs.id);
   }
   for (const auto& id : spec.broken_blocks) builder.ignore_block(id);
+  for (const auto& id : spec.miswired_blocks) builder.mark_miswired(id);
   auto with_lines = [&](std::vector<Diagnostic> list) {
     if (spec.line_of)
       for (auto& d : list)

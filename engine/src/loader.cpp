@@ -302,6 +302,9 @@ class Loader {
           bool ok = read_port_ref(c, "from", ptr, cspec.from);
           ok = read_port_ref(c, "to", ptr, cspec.to) && ok;
           if (ok) spec.connections.push_back(std::move(cspec));
+          // A connection dropped for its own error still meant to feed its target: the target's
+          // inputs are not also reported unconnected (one mistake, one message).
+          else if (is_identifier(cspec.to.block)) spec.miswired_blocks.push_back(cspec.to.block);
         }
       }
     }

@@ -96,6 +96,18 @@ TEST(Diagnostics, MisspeltTypesParametersAndPortsGetTheNearestName) {
   EXPECT_NE(in.find("block 'g' (gain) has no input 'inp'; inputs: u"), std::string::npos) << in;  // nothing near
 }
 
+// A connection that cannot be read is one mistake: its target's input is not also reported as
+// unconnected (the scope below counts one input, u1, which that connection was meant to feed).
+TEST(Diagnostics, AMisspeltConnectionIsOneError) {
+  const std::string blocks = R"([{"id": "c", "type": "constant"}, {"id": "l", "type": "scope"}])";
+  EXPECT_EQ(only(diagram(blocks, R"([{"from": "c", "to": "l.u-1"}])")),
+            "error[connect.syntax] /connections/0/to: expected \"block.port\" (or \"block\" for a block with one "
+            "port), got \"l.u-1\" (line 3)");
+  EXPECT_EQ(only(diagram(blocks, R"([{"from": "c.y+", "to": "l.u1"}])")),
+            "error[connect.syntax] /connections/0/from: expected \"block.port\" (or \"block\" for a block with one "
+            "port), got \"c.y+\" (line 3)");
+}
+
 TEST(Diagnostics, UnknownParameterListsTheKnownOnes) {
   EXPECT_EQ(only(diagram(R"([{"id": "g", "type": "saturation", "params": {"lower": -1, "uper": 2}},
                              {"id": "c", "type": "constant"}])",

@@ -103,6 +103,15 @@ TEST(Scope, RejectsLabelsOfTheWrongCount) {
   EXPECT_NE(message.find('2'), std::string::npos) << message;
 }
 
+TEST(Scope, AnEmptyLabelIsCalledEmpty) {
+  const std::string message = expect_rejected(diagram(R"([
+      {"id": "a", "type": "constant"},
+      {"id": "log", "type": "scope", "params": {"labels": [""]}}])",
+                                                      R"([{"from": "a.y", "to": "log.u1"}])"),
+                                              "param.value", "/blocks/1/params/labels");
+  EXPECT_NE(message.find("expected a non-empty column name, got label 1 \"\""), std::string::npos) << message;
+}
+
 TEST(Scope, RejectsAnOffsetOfAWholePeriod) {
   expect_rejected(diagram(R"([
       {"id": "a", "type": "constant"},

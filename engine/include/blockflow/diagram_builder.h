@@ -34,6 +34,9 @@ class DiagramBuilder {
   // A block that could not be made (its problem is already reported): connections to or from
   // it are skipped rather than reported as unknown.
   void ignore_block(std::string id) { ignored_.insert(std::move(id)); }
+  // A block that a connection with an error of its own (already reported) was meant to feed:
+  // its inputs are not also reported unconnected.
+  void mark_miswired(std::string id) { miswired_.insert(std::move(id)); }
   // Something the built Diagram must hold until its blocks are destroyed (a plugin library
   // handle from Registry::kept_alive).
   void keep_alive(std::shared_ptr<void> handle) { keep_alive_.push_back(std::move(handle)); }
@@ -55,6 +58,7 @@ class DiagramBuilder {
   std::vector<Edge> edges_;
   Diagnostics diags_;
   std::set<std::string> ignored_;
+  std::set<std::string> miswired_;
   std::vector<std::shared_ptr<void>> keep_alive_;
   bool built_ = false;
 };

@@ -69,6 +69,9 @@ struct DiagramSpec {
   // build_diagram together with its own, and the ids of the blocks they made unusable.
   std::vector<Diagnostic> deferred;
   std::vector<std::string> broken_blocks;
+  // The target blocks of connections that could not be read (already reported): their inputs
+  // are not also reported unconnected.
+  std::vector<std::string> miswired_blocks;
 };
 
 // One `--set` override: "block.param=value" or "param=value" (a diagram parameter). The value
