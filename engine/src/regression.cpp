@@ -9,6 +9,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "json_lines.h"
+
 namespace blockflow {
 
 namespace {
@@ -27,15 +29,32 @@ std::string list(const std::vector<std::string>& v) {
   return s;
 }
 
-void read_tolerance(const json& obj, const std::string& ptr, Tolerance& tol, Diagnostics& diags, bool allow_other_keys) {
+// Adds a test.config diagnostic with the line of `pointer` in the file, as every other
+// diagram error has.
+class ConfigProblems {
+ public:
+  explicit ConfigProblems(const DiagramSpec& spec) : spec_(spec) {}
+  void add(const std::string& pointer, std::string message) {
+    diags_.add("test.config", pointer, std::move(message), spec_.line_of ? spec_.line_of(pointer) : 0);
+  }
+  void throw_if_any() const { diags_.throw_if_any(); }
+
+ private:
+  const DiagramSpec& spec_;
+  Diagnostics diags_;
+};
+
+std::string token(const std::string& key) { return "/" + detail::escape_pointer_token(key); }
+
+void read_tolerance(const json& obj, const std::string& ptr, Tolerance& tol, ConfigProblems& diags, bool allow_other_keys) {
   for (const auto& [key, value] : obj.items()) {
     double* target = key == "atol" ? &tol.atol : key == "rtol" ? &tol.rtol : key == "time_tol" ? &tol.time_tol : nullptr;
     if (!target) {
-      if (!allow_other_keys) diags.add("test.config", ptr + "/" + key, "unknown key \"" + key + "\"; expected atol, rtol, time_tol");
+      if (!allow_other_keys) diags.add(ptr + token(key), "unknown key \"" + key + "\"; expected atol, rtol, time_tol");
       continue;
     }
     if (!value.is_number() || !std::isfinite(value.get<double>()) || value.get<double>() < 0)
-      diags.add("test.config", ptr + "/" + key, "expected a number >= 0, got " + value.dump());
+      diags.add(ptr + token(key), "expected a number >= 0, got " + value.dump());
     else
       *target = value.get<double>();
   }
@@ -49,7 +68,7 @@ const Tolerance& TestConfig::tolerance_for(const std::string& signal) const {
 }
 
 TestConfig read_test_config(const DiagramSpec& spec) {
-  Diagnostics diags;
+  ConfigProblems diags(spec);
   TestConfig c;
   const std::filesystem::path folder = spec.source.empty() ? std::filesystem::path(".") : spec.source.parent_path();
   const std::string stem = spec.source.empty() ? spec.name : spec.source.stem().string();
@@ -58,38 +77,38 @@ TestConfig read_test_config(const DiagramSpec& spec) {
   if (doc.contains("test")) {
     const json& t = doc["test"];
     if (!t.is_object()) {
-      diags.add("test.config", "/test", "expected an object {\"atol\", \"rtol\", \"time_tol\", \"every\", \"golden\", \"signals\"}");
+      diags.add("/test", "expected an object {\"atol\", \"rtol\", \"time_tol\", \"every\", \"golden\", \"signals\"}");
     } else {
       read_tolerance(t, "/test", c.tolerance, diags, true);
       for (const auto& [key, value] : t.items()) {
-        const std::string ptr = "/test/" + key;
+        const std::string ptr = "/test" + token(key);
         if (key == "atol" || key == "rtol" || key == "time_tol") continue;
         if (key == "golden") {
           if (!value.is_string() || value.get<std::string>().empty())
-            diags.add("test.config", ptr, "expected a folder (relative to the diagram's folder), got " + value.dump());
+            diags.add(ptr, "expected a folder (relative to the diagram's folder), got " + value.dump());
           else
             c.golden_dir = folder / value.get<std::string>();
         } else if (key == "every") {
           if (!value.is_number_integer() || value.get<long long>() < 1)
-            diags.add("test.config", ptr, "expected an integer >= 1 (keep every N-th row), got " + value.dump());
+            diags.add(ptr, "expected an integer >= 1 (keep every N-th row), got " + value.dump());
           else
             c.every = value.get<long long>();
         } else if (key == "signals") {
           if (!value.is_object()) {
-            diags.add("test.config", ptr, "expected an object {\"<scope>.<column>\": {\"atol\": ...}}");
+            diags.add(ptr, "expected an object {\"<scope>.<column>\": {\"atol\": ...}}");
             continue;
           }
           for (const auto& [sig, tol] : value.items()) {
             if (!tol.is_object()) {
-              diags.add("test.config", ptr + "/" + sig, "expected an object {\"atol\", \"rtol\", \"time_tol\"}");
+              diags.add(ptr + token(sig), "expected an object {\"atol\", \"rtol\", \"time_tol\"}");
               continue;
             }
             Tolerance x = c.tolerance;
-            read_tolerance(tol, ptr + "/" + sig, x, diags, false);
+            read_tolerance(tol, ptr + token(sig), x, diags, false);
             c.signals[sig] = x;
           }
         } else {
-          diags.add("test.config", ptr, "unknown key \"" + key + "\"; expected golden, atol, rtol, time_tol, every, signals");
+          diags.add(ptr, "unknown key \"" + key + "\"; expected golden, atol, rtol, time_tol, every, signals");
         }
       }
     }
@@ -97,32 +116,32 @@ TestConfig read_test_config(const DiagramSpec& spec) {
   if (doc.contains("expect")) {
     const json& e = doc["expect"];
     if (!e.is_object()) {
-      diags.add("test.config", "/expect", "expected an object {\"metrics.<block id>\": {\"min\": ..., \"max\": ...}}");
+      diags.add("/expect", "expected an object {\"metrics.<block id>\": {\"min\": ..., \"max\": ...}}");
     } else {
       for (const auto& [key, value] : e.items()) {
-        const std::string ptr = "/expect/" + key;
+        const std::string ptr = "/expect" + token(key);
         TestConfig::Expectation x;
         x.key = key;
         if (key.rfind("metrics.", 0) != 0) {
-          diags.add("test.config", ptr, "expected a key \"metrics.<block id>\", got \"" + key + "\"");
+          diags.add(ptr, "expected a key \"metrics.<block id>\", got \"" + key + "\"");
           continue;
         }
         if (!value.is_object()) {
-          diags.add("test.config", ptr, "expected {\"min\": number, \"max\": number}");
+          diags.add(ptr, "expected {\"min\": number, \"max\": number}");
           continue;
         }
         for (const auto& [bound, v] : value.items()) {
           if (bound != "min" && bound != "max") {
-            diags.add("test.config", ptr + "/" + bound, "unknown key \"" + bound + "\"; expected min, max");
+            diags.add(ptr + token(bound), "unknown key \"" + bound + "\"; expected min, max");
             continue;
           }
           if (!v.is_number()) {
-            diags.add("test.config", ptr + "/" + bound, "expected a number, got " + v.dump());
+            diags.add(ptr + token(bound), "expected a number, got " + v.dump());
             continue;
           }
           (bound == "min" ? x.min : x.max) = v.get<double>();
         }
-        if (!x.min && !x.max) diags.add("test.config", ptr, "give \"min\", \"max\" or both");
+        if (!x.min && !x.max) diags.add(ptr, "give \"min\", \"max\" or both");
         c.expectations.push_back(x);
       }
     }

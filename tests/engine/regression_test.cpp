@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -110,6 +111,36 @@ TEST(Regression, GoldenCsvRoundTripsExactly) {
   EXPECT_EQ(back.t, t.t);
   EXPECT_EQ(back.rows, t.rows);  // bit-identical
   fs::remove(p);
+}
+
+// Every test.config problem names its line in the file, as every other diagram error does; a
+// key with a '/' is escaped in the pointer (~1), and still found.
+TEST(Regression, TestConfigProblemsNameTheirLine) {
+  const std::string text =
+      "{ \"blockflow\": 1,\n"                                 // 1
+      "  \"simulation\": { \"t_end\": 1 },\n"                 // 2
+      "  \"blocks\": [ { \"id\": \"c\", \"type\": \"constant\" } ],\n"  // 3
+      "  \"test\": {\n"                                      // 4
+      "    \"atol\": \"x\",\n"                                // 5
+      "    \"signals\": { \"a/b\": { \"rtol\": -1 } },\n"       // 6
+      "    \"bogus\": 1 },\n"                                  // 7
+      "  \"expect\": { \"metrics.e\": {\n"                     // 8
+      "    \"min\": \"no\", \"max\": 1 } } }\n";                // 9
+  const DiagramSpec spec = parse_diagram(text, "lines.json");
+  try {
+    read_test_config(spec);
+    FAIL() << "the test settings were accepted";
+  } catch (const DiagramError& e) {
+    std::vector<std::string> got;
+    for (const auto& d : e.diagnostics()) got.push_back(d.format());
+    EXPECT_EQ(got, (std::vector<std::string>{
+                       "error[test.config] /test/atol: expected a number >= 0, got \"x\" (line 5)",
+                       "error[test.config] /test/bogus: unknown key \"bogus\"; expected golden, atol, rtol, time_tol, every, "
+                       "signals (line 7)",
+                       "error[test.config] /test/signals/a~1b/rtol: expected a number >= 0, got -1 (line 6)",
+                       "error[test.config] /expect/metrics.e/min: expected a number, got \"no\" (line 9)",
+                   }));
+  }
 }
 
 // ---- the command, on a copy of the first-order lag example ----
@@ -291,7 +322,13 @@ TEST_F(RegressionCli, BadTestConfigIsReported) {
   write(s);
   std::string out;
   EXPECT_EQ(run_cli("test " + diagram(), &out), 1);
-  EXPECT_NE(out.find("error[test.config] /test/atoll: unknown key \"atoll\""), std::string::npos) << out;
+  // with the line of the key, as every other diagram error has
+  const auto at = s.find("\"test\"");
+  const std::string line = std::to_string(1 + std::count(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
+  EXPECT_NE(out.find("error[test.config] /test/atoll: unknown key \"atoll\"; expected golden, atol, rtol, time_tol, every, "
+                     "signals (line " + line + ")"),
+            std::string::npos)
+      << out;
 }
 
 // Same diagram, same parameters: bit-identical traces, whatever --jobs. The copies demand zero
