@@ -60,6 +60,27 @@ void read_tolerance(const json& obj, const std::string& ptr, Tolerance& tol, Con
   }
 }
 
+// "1st", "2nd", "3rd", "4th", ..., "11th", "12th", "13th", "21st".
+std::string ordinal(long long k) {
+  const long long tens = k % 100, units = k % 10;
+  const char* suffix = tens >= 11 && tens <= 13 ? "th" : units == 1 ? "st" : units == 2 ? "nd" : units == 3 ? "rd" : "th";
+  return std::to_string(k) + suffix;
+}
+
+// k >= 2 when `sparse` is `dense` thinned to every k-th row, starting with its first (what
+// "every": k keeps), the times equal up to round-off; 0 otherwise.
+long long thinned_by(const std::vector<double>& dense, const std::vector<double>& sparse) {
+  const auto same = [](double a, double b) { return std::fabs(a - b) <= 1e-12 * std::max(1.0, std::fabs(a)); };
+  if (sparse.size() < 2 || dense.size() <= sparse.size() || !same(dense[0], sparse[0])) return 0;
+  std::size_t k = 1;
+  while (k < dense.size() && dense[k] < sparse[1] && !same(dense[k], sparse[1])) ++k;
+  if (k < 2 || k >= dense.size() || !same(dense[k], sparse[1])) return 0;
+  if (sparse.size() != (dense.size() + k - 1) / k) return 0;
+  for (std::size_t j = 0; j < sparse.size(); ++j)
+    if (!same(dense[j * k], sparse[j])) return 0;
+  return static_cast<long long>(k);
+}
+
 }  // namespace
 
 const Tolerance& TestConfig::tolerance_for(const std::string& signal) const {
@@ -241,17 +262,53 @@ ScopeReport compare_tables(const std::string& scope, const Table& expected, cons
   r.scope = scope;
   if (expected.columns != actual.columns)
     r.problems.push_back("columns differ: expected [" + list(expected.columns) + "], got [" + list(actual.columns) + "]");
+  // The rows compared, as (expected row, actual row): those at the same time. A sample is only
+  // ever compared with the sample of the same time; rows whose times differ are reported as a
+  // structural difference, not as a cascade of wrong values.
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;
+  std::size_t searched = 0;  // actual rows [0, searched) are the ones time_tol may look at
   const std::size_t n = std::min(expected.t.size(), actual.t.size());
-  if (expected.t.size() != actual.t.size())
-    r.problems.push_back("expected " + std::to_string(expected.t.size()) + " rows, got " + std::to_string(actual.t.size()) +
-                         (n ? " (the first " + std::to_string(n) + " are compared)" : ""));
-  for (std::size_t i = 0; i < n; ++i) {
-    const double slack = std::max(config.tolerance.time_tol, 1e-12 * std::max(1.0, std::fabs(expected.t[i])));
-    if (std::fabs(expected.t[i] - actual.t[i]) > slack) {
-      r.problems.push_back("the time of row " + std::to_string(i + 1) + " differs: expected t = " + format_double(expected.t[i]) +
-                           ", got " + format_double(actual.t[i]) + " (a changed period, offset or t_end?)");
-      break;
-    }
+  std::size_t aligned = 0;
+  for (; aligned < n; ++aligned) {
+    const double slack = std::max(config.tolerance.time_tol, 1e-12 * std::max(1.0, std::fabs(expected.t[aligned])));
+    if (std::fabs(expected.t[aligned] - actual.t[aligned]) > slack) break;
+  }
+  long long k = 0;
+  bool run_thinner = false;  // this run keeps every k-th row of the goldens (else the reverse)
+  if (aligned < n || expected.t.size() != actual.t.size()) {
+    if ((k = thinned_by(expected.t, actual.t)) != 0) run_thinner = true;
+    else k = thinned_by(actual.t, expected.t);
+  }
+  if (k != 0) {
+    const std::size_t step = static_cast<std::size_t>(k);
+    const std::size_t rows = std::min(expected.t.size(), actual.t.size());
+    for (std::size_t j = 0; j < rows; ++j) pairs.emplace_back(run_thinner ? j * step : j, run_thinner ? j : j * step);
+    searched = actual.t.size();
+    r.thinned = k;
+    const std::string K = std::to_string(k), now = " (now " + std::to_string(config.every) + ")";
+    std::string p = "the goldens are thinned differently: ";
+    if (run_thinner)
+      p += "this run keeps every " + ordinal(k) + " of their " + std::to_string(expected.t.size()) + " rows (" +
+           std::to_string(actual.t.size()) + " rows), as if they were recorded with " +
+           (config.every % k == 0 ? "\"every\": " + std::to_string(config.every / k) + now + " or a " + K +
+                                        " times shorter scope period or solver step"
+                                  : "a " + K + " times shorter scope period or solver step (or another \"every\")");
+    else
+      p += "they keep every " + ordinal(k) + " of this run's " + std::to_string(actual.t.size()) + " rows (" +
+           std::to_string(expected.t.size()) + " rows), as if they were recorded with \"every\": " +
+           std::to_string(config.every * k) + now + " or a " + K + " times longer scope period or solver step";
+    p += "; the " + std::to_string(rows) + " rows at the same times are compared";
+    r.problems.push_back(p);
+  } else {
+    for (std::size_t i = 0; i < aligned; ++i) pairs.emplace_back(i, i);
+    searched = aligned;
+    if (expected.t.size() != actual.t.size())
+      r.problems.push_back("expected " + std::to_string(expected.t.size()) + " rows, got " + std::to_string(actual.t.size()) +
+                           (aligned ? " (the first " + std::to_string(aligned) + " are compared)" : ""));
+    if (aligned < n)
+      r.problems.push_back("the time of row " + std::to_string(aligned + 1) + " differs: expected t = " +
+                           format_double(expected.t[aligned]) + ", got " + format_double(actual.t[aligned]) +
+                           " (a changed period, offset or t_end?); the rows from it on are not compared");
   }
   for (std::size_t ce = 0; ce < expected.columns.size(); ++ce) {
     const std::string& name = expected.columns[ce];
@@ -262,8 +319,8 @@ ScopeReport compare_tables(const std::string& scope, const Table& expected, cons
     s.signal = scope + "." + name;
     s.tolerance = config.tolerance_for(s.signal);
     const Tolerance& tol = s.tolerance;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double e = expected.rows[i][ce];
+    for (const auto& [ie, i] : pairs) {
+      const double e = expected.rows[ie][ce];
       const double a = actual.rows[i][ca];
       auto error_of = [&](double x) {
         if (std::isnan(e) && std::isnan(x)) return 0.0;
@@ -278,13 +335,13 @@ ScopeReport compare_tables(const std::string& scope, const Table& expected, cons
         // lets time_tol = one period reach the next sample although 1.01 - 1.0 > 0.01 in doubles.
         const double reach = tol.time_tol * (1.0 + 1e-9) + 1e-12 * std::max(1.0, std::fabs(actual.t[i]));
         for (std::size_t j = i; j-- > 0 && actual.t[i] - actual.t[j] <= reach;) err = std::min(err, error_of(actual.rows[j][ca]));
-        for (std::size_t j = i + 1; j < n && actual.t[j] - actual.t[i] <= reach; ++j)
+        for (std::size_t j = i + 1; j < searched && actual.t[j] - actual.t[i] <= reach; ++j)
           err = std::min(err, error_of(actual.rows[j][ca]));
       }
       ++s.samples;
       if (err > bound) {
         if (s.failures == 0) {
-          s.first_t = expected.t[i];
+          s.first_t = expected.t[ie];
           s.first_expected = e;
           s.first_actual = a;
         }
@@ -292,7 +349,7 @@ ScopeReport compare_tables(const std::string& scope, const Table& expected, cons
       }
       if (err > s.worst_error) {
         s.worst_error = err;
-        s.worst_t = expected.t[i];
+        s.worst_t = expected.t[ie];
         s.worst_expected = e;
         s.worst_actual = a;
       }

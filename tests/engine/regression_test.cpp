@@ -95,6 +95,65 @@ TEST(Regression, StructuralDifferencesAreNamed) {
   EXPECT_EQ(cols.problems[0], "columns differ: expected [y], got [z]");
 }
 
+// Goldens of every row compared with a run that keeps every 3rd ("every": 3): one line that
+// says so, and the samples compared are those of the same time (rows 0, 3, 6, 9 of the goldens).
+TEST(Regression, GoldensThinnedDifferentlyAreNamedAndOnlyRowsOfTheSameTimeCompared) {
+  TestConfig c;
+  c.every = 3;
+  const auto goldens = table({0, 1, 2, 3, 4, 5, 6, 7, 8, 9}, {0, 10, 20, 30, 40, 50, 60, 70, 80, 90});
+  auto r = compare_tables("s", goldens, table({0, 3, 6, 9}, {0, 30, 60, 90}), c);
+  EXPECT_EQ(r.thinned, 3);
+  ASSERT_EQ(r.problems.size(), 1u);
+  EXPECT_EQ(r.problems[0],
+            "the goldens are thinned differently: this run keeps every 3rd of their 10 rows (4 rows), as if they were "
+            "recorded with \"every\": 1 (now 3) or a 3 times shorter scope period or solver step; the 4 rows at the same "
+            "times are compared");
+  ASSERT_EQ(r.signals.size(), 1u);
+  EXPECT_EQ(r.signals[0].samples, 4);
+  EXPECT_TRUE(r.signals[0].ok());
+  // A value that changed too is still found, at its own time.
+  r = compare_tables("s", goldens, table({0, 3, 6, 9}, {0, 30, 61, 90}), c);
+  ASSERT_EQ(r.signals.size(), 1u);
+  EXPECT_EQ(r.signals[0].failures, 1);
+  EXPECT_EQ(r.signals[0].first_t, 6.0);
+  EXPECT_EQ(r.signals[0].first_expected, 60.0);
+  EXPECT_EQ(r.signals[0].first_actual, 61.0);
+  // The other way round: goldens kept at every 2nd row ("every": 2), a run of every row.
+  c.every = 1;
+  r = compare_tables("s", table({0, 2, 4}, {0, 20, 40}), table({0, 1, 2, 3, 4}, {0, 10, 20, 30, 40}), c);
+  EXPECT_EQ(r.thinned, 2);
+  ASSERT_EQ(r.problems.size(), 1u);
+  EXPECT_EQ(r.problems[0],
+            "the goldens are thinned differently: they keep every 2nd of this run's 5 rows (3 rows), as if they were "
+            "recorded with \"every\": 2 (now 1) or a 2 times longer scope period or solver step; the 3 rows at the same "
+            "times are compared");
+  EXPECT_TRUE(r.signals[0].ok());
+  // Not a thinning: a run cut short (the same times, fewer of them) is a row count.
+  r = compare_tables("s", table({0, 1, 2, 3}, {0, 1, 2, 3}), table({0, 1}, {0, 1}), c);
+  EXPECT_EQ(r.thinned, 0);
+  // Every 2nd row but not ending where "every": 2 would (5 rows keep 3): not a thinning either.
+  r = compare_tables("s", table({0, 1, 2, 3, 4}, {0, 1, 2, 3, 4}), table({0, 2}, {0, 2}), c);
+  EXPECT_EQ(r.thinned, 0);
+}
+
+// Rows whose times differ are not compared sample by sample: an offset that shifted the rows
+// from row 3 on is one structural line, not wrong values at the shifted rows.
+TEST(Regression, RowsAtOtherTimesAreNotComparedSampleBySample) {
+  TestConfig c;
+  auto r = compare_tables("s", table({0, 1, 2, 3}, {0, 0, 1, 1}), table({0, 1, 2.5, 3.5}, {0, 0, 0, 0}), c);
+  ASSERT_EQ(r.problems.size(), 1u);
+  EXPECT_EQ(r.problems[0],
+            "the time of row 3 differs: expected t = 2, got 2.5 (a changed period, offset or t_end?); the rows from it on "
+            "are not compared");
+  ASSERT_EQ(r.signals.size(), 1u);
+  EXPECT_EQ(r.signals[0].samples, 2);
+  EXPECT_TRUE(r.signals[0].ok());
+  // and the row count says how many were compared
+  r = compare_tables("s", table({0, 1, 2, 3}, {0, 0, 1, 1}), table({0, 1, 2.5}, {0, 0, 0}), c);
+  ASSERT_EQ(r.problems.size(), 2u);
+  EXPECT_EQ(r.problems[0], "expected 4 rows, got 3 (the first 2 are compared)");
+}
+
 TEST(Regression, NaNMatchesOnlyNaN) {
   TestConfig c;
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -193,6 +252,49 @@ TEST_F(RegressionCli, ASmallParameterChangeFailsNamingTheSignalAndTheTimes) {
   EXPECT_NE(out.find("largest error 0.000735 at t = 1.5 (expected"), std::string::npos) << out;
   EXPECT_EQ(out.find("log.u:"), std::string::npos) << "the input did not change:\n" << out;
   EXPECT_NE(out.find("blockflow test: 1 diagram, 0 passed, 1 failed"), std::string::npos) << out;
+}
+
+// Goldens recorded without "every", a diagram that now has "every": 10 (and the reverse): one
+// line per scope naming the thinning and the way out, no cascade of misaligned samples. The
+// lag's scope records every 0.05 s for 5 s: 100 rows, of which "every": 10 keeps 10.
+TEST_F(RegressionCli, GoldensThinnedDifferentlyAreOneLineThatSuggestsUpdate) {
+  ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
+  std::string s = original_;
+  s.insert(s.find("\"simulation\""), "\"test\": {\"every\": 10},\n  ");
+  write(s);
+  std::string out;
+  EXPECT_EQ(run_cli("test " + diagram(), &out), 1) << out;
+  EXPECT_NE(out.find("  log: the goldens are thinned differently: this run keeps every 10th of their 100 rows (10 rows), as "
+                     "if they were recorded with \"every\": 1 (now 10) or a 10 times shorter scope period or solver step; "
+                     "the 10 rows at the same times are compared; if that is intended, record them again with `blockflow "
+                     "test --update " + diagram() + "`\n"),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(out.find("samples outside"), std::string::npos) << out;
+  EXPECT_EQ(out.find("rows, got"), std::string::npos) << out;
+  EXPECT_EQ(out.find("the time of row"), std::string::npos) << out;
+  // A change of the trace as well is still found, at the rows of the same times (t = 0, 0.5,
+  // ..., 4.5): the first after the step at t = 1 is t = 1.5, where the change is largest
+  // (see ASmallParameterChangeFailsNamingTheSignalAndTheTimes); 7 rows, t = 1.5 ... 4.5.
+  std::string c = changed();
+  c.insert(c.find("\"simulation\""), "\"test\": {\"every\": 10},\n  ");
+  write(c);
+  EXPECT_EQ(run_cli("test " + diagram(), &out), 1) << out;
+  EXPECT_NE(out.find("log.y: 7 of 10 samples outside"), std::string::npos) << out;
+  EXPECT_NE(out.find("first at t = 1.5 (expected"), std::string::npos) << out;
+  EXPECT_NE(out.find("largest error 0.000735 at t = 1.5"), std::string::npos) << out;
+  // Recorded with "every": 10, now without.
+  write(s);
+  ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
+  write(original_);
+  EXPECT_EQ(run_cli("test " + diagram(), &out), 1) << out;
+  EXPECT_NE(out.find("  log: the goldens are thinned differently: they keep every 10th of this run's 100 rows (10 rows), as "
+                     "if they were recorded with \"every\": 10 (now 1) or a 10 times longer scope period or solver step"),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(out.find("samples outside"), std::string::npos) << out;
+  ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
+  EXPECT_EQ(run_cli("test " + diagram(), &out), 0) << out;
 }
 
 TEST_F(RegressionCli, AChangeWithinTheToleranceStillPasses) {

@@ -189,6 +189,9 @@ Outcome test_one(const fs::path& file, bool update) {
         continue;
       }
       ScopeReport r = compare_tables(trace.id, expected, table_from_trace(trace, config.every), config);
+      // Goldens of the same trace kept at other rows: one line that says so, with the way out.
+      if (r.thinned)
+        r.problems.back() += "; if that is intended, record them again with `blockflow test --update " + label + "`";
       signals += static_cast<long long>(r.signals.size());
       for (const auto& s : r.signals) samples += s.samples;
       if (!r.ok()) {

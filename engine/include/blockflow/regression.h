@@ -67,6 +67,10 @@ struct ScopeReport {
   std::string scope;
   std::vector<std::string> problems;  // structural: missing golden, columns, row count, times
   std::vector<SignalReport> signals;
+  // k >= 2 when one trace is the other with only every k-th row kept (the goldens recorded
+  // with another "every" or scope period): the last problem says so, and only the rows at the
+  // same times were compared. 0 otherwise.
+  long long thinned = 0;
   bool ok() const;
 };
 
