@@ -355,6 +355,34 @@ TEST_F(RegressionCli, UpdateSaysWhatChanged) {
   EXPECT_EQ(fs::last_write_time(dir_ / "expected" / "lag" / "log.csv"), written);  // not rewritten
 }
 
+// With two scopes, each golden's changes are listed under its own line, in the scopes' order.
+TEST_F(RegressionCli, UpdateListsEachGoldensChangesUnderIt) {
+  const auto with_second_scope = [](std::string s) {
+    const std::string block = "{ \"id\": \"log\",";
+    s.insert(s.find(block), "{ \"id\": \"slow\", \"type\": \"scope\", \"params\": { \"period\": 0.1 } },\n    ");
+    const std::string connection = "{ \"from\": \"u.y\", \"to\": \"log.u1\" }";
+    s.insert(s.find(connection), "{ \"from\": \"y.y\", \"to\": \"slow.u1\" },\n    ");
+    return s;
+  };
+  write(with_second_scope(original_));
+  ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
+  write(with_second_scope(changed()));
+  std::string out;
+  ASSERT_EQ(run_cli("test --update " + diagram(), &out), 0) << out;
+  const auto log = out.find("  updated " + (dir_ / "expected" / "lag" / "log.csv").string());
+  const auto log_change = out.find("    log.y: ");
+  const auto slow = out.find("  updated " + (dir_ / "expected" / "lag" / "slow.csv").string());
+  const auto slow_change = out.find("    slow.y.y: ");
+  ASSERT_NE(log, std::string::npos) << out;
+  ASSERT_NE(slow, std::string::npos) << out;
+  ASSERT_NE(log_change, std::string::npos) << out;
+  ASSERT_NE(slow_change, std::string::npos) << out;
+  EXPECT_LT(slow, log) << out;  // the block order: slow is listed first
+  EXPECT_LT(slow, slow_change) << out;
+  EXPECT_LT(slow_change, log) << out;
+  EXPECT_LT(log, log_change) << out;
+}
+
 // --update never deletes a file: with the goldens in the diagram's own folder ("golden": "."),
 // a CSV file of the user's beside it is named and left as it was, and the goldens still pass.
 TEST_F(RegressionCli, UpdateLeavesOtherCsvFilesInPlace) {

@@ -133,7 +133,7 @@ Outcome test_one(const fs::path& file, bool update) {
       for (const auto& trace : rec.traces()) {
         const fs::path golden = config.golden_dir / (trace.id + ".csv");
         Table actual = table_from_trace(trace, config.every);
-        std::string what = "created";
+        std::string what = "created", changes;  // the lines under this golden's own
         std::error_code ec;
         if (fs::exists(golden, ec)) {
           try {
@@ -145,12 +145,12 @@ Outcome test_one(const fs::path& file, bool update) {
               what = "unchanged";
             } else {
               what = "updated";
-              for (const auto& p : r.problems) body += "    " + p + "\n";
+              for (const auto& p : r.problems) changes += "    " + p + "\n";
               for (const auto& s : r.signals)
                 if (!s.ok())
-                  body += "    " + s.signal + ": " + std::to_string(s.failures) + " of " + std::to_string(s.samples) +
-                          " samples changed, largest change " + std::to_string(s.worst_error) + " at t = " +
-                          format_double(s.worst_t) + "\n";
+                  changes += "    " + s.signal + ": " + std::to_string(s.failures) + " of " + std::to_string(s.samples) +
+                             " samples changed, largest change " + std::to_string(s.worst_error) + " at t = " +
+                             format_double(s.worst_t) + "\n";
             }
           } catch (const std::exception&) {
             what = "rewritten (the old file could not be read)";
@@ -159,7 +159,7 @@ Outcome test_one(const fs::path& file, bool update) {
         if (what != "unchanged") write_csv_table(golden, actual);
         o.changed = o.changed || what != "unchanged";
         kept.push_back(golden.filename().string());
-        body = "  " + what + " " + golden.string() + " (" + std::to_string(actual.t.size()) + " rows)\n" + body;
+        body += "  " + what + " " + golden.string() + " (" + std::to_string(actual.t.size()) + " rows)\n" + changes;
       }
       // Other CSV files in the folder are named, never removed: the folder may be shared, or
       // hold the user's own files ("golden": "."), and a comparison never reads them.
