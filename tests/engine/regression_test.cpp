@@ -340,6 +340,54 @@ TEST_F(RegressionCli, AFolderSkipsTheOutputFoldersOfRuns) {
   EXPECT_NE(out.find("blockflow test: 1 diagram, 1 passed"), std::string::npos) << out;
 }
 
+// In a folder, only diagrams are tested: hidden files and folders (an editor's) are not
+// searched, and a JSON file without the top-level "blockflow" key every diagram has (a
+// package.json, a network's initial weights beside its diagram) is named and skipped. A file
+// that has the key, or is not valid JSON before it, is a broken diagram and still fails.
+TEST_F(RegressionCli, AFolderSkipsHiddenEntriesAndJsonFilesThatAreNotDiagrams) {
+  ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
+  fs::create_directories(dir_ / ".vscode");
+  std::ofstream(dir_ / ".vscode" / "settings.json") << "{\"editor.tabSize\": 2}";
+  std::ofstream(dir_ / ".draft.json") << "{\"blockflow\": 1}";
+  std::ofstream(dir_ / "package.json") << "{\"name\": \"x\", \"version\": \"1.0.0\"}";
+  std::ofstream(dir_ / "weights.json") << "{\"J\": [0.1], \"B\": [[1]], \"C\": [[1]], \"meta\": {\"blockflow\": 1}}";
+  std::ofstream(dir_ / "list.json") << "[{\"blockflow\": 1}]";
+  std::string out;
+  EXPECT_EQ(run_cli("test " + dir_.string(), &out), 0) << out;
+  EXPECT_NE(out.find("PASS " + diagram()), std::string::npos) << out;
+  for (const char* f : {"package.json", "weights.json", "list.json"})
+    EXPECT_NE(out.find("SKIP " + (dir_ / f).string() + " (not a diagram: no top-level \"blockflow\" key)\n"), std::string::npos)
+        << f << "\n" << out;
+  EXPECT_EQ(out.find("settings.json"), std::string::npos) << out;
+  EXPECT_EQ(out.find(".draft.json"), std::string::npos) << out;
+  EXPECT_NE(out.find("blockflow test: 1 diagram, 1 passed, 0 failed; 3 JSON files skipped: not a diagram (no top-level "
+                     "\"blockflow\" key)\n"),
+            std::string::npos)
+      << out;
+  // -q prints no SKIP line, only the count
+  EXPECT_EQ(run_cli("test -q " + dir_.string(), &out), 0) << out;
+  EXPECT_EQ(out.find("SKIP"), std::string::npos) << out;
+  EXPECT_NE(out.find("3 JSON files skipped"), std::string::npos) << out;
+  // Broken diagrams fail: one cut short after its "blockflow", one that is not JSON before it.
+  std::ofstream(dir_ / "cut.json") << "{\"blockflow\": 1, \"simulation\": {\"t_end\": ";
+  std::ofstream(dir_ / "typo.json") << "{\"name\": \"x\",, \"blockflow\": 1}";
+  EXPECT_EQ(run_cli("test " + dir_.string(), &out), 1) << out;
+  EXPECT_NE(out.find("FAIL " + (dir_ / "cut.json").string() + " (invalid diagram)\n  error[json.parse]"), std::string::npos) << out;
+  EXPECT_NE(out.find("FAIL " + (dir_ / "typo.json").string() + " (invalid diagram)\n  error[json.parse]"), std::string::npos) << out;
+  EXPECT_NE(out.find("blockflow test: 3 diagrams, 1 passed, 2 failed; 3 JSON files skipped"), std::string::npos) << out;
+  // A file given by name is a diagram, whatever it holds.
+  EXPECT_EQ(run_cli("test " + (dir_ / "package.json").string(), &out), 1) << out;
+  EXPECT_NE(out.find("error[diagram.version]"), std::string::npos) << out;
+  // A folder with no diagram at all is a usage error, which says what was skipped.
+  fs::create_directories(dir_ / "only");
+  std::ofstream(dir_ / "only" / "package.json") << "{}";
+  EXPECT_EQ(run_cli("test " + (dir_ / "only").string(), &out), 2) << out;
+  EXPECT_NE(out.find("error[test.none] no diagram files (*.json) under " + (dir_ / "only").string() +
+                     "; 1 JSON file skipped: not a diagram (no top-level \"blockflow\" key)"),
+            std::string::npos)
+      << out;
+}
+
 TEST_F(RegressionCli, UpdateSaysWhatChanged) {
   ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
   write(changed());

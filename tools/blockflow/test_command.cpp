@@ -5,7 +5,10 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <thread>
+
+#include <nlohmann/json.hpp>
 
 #include "blockflow/diagram_builder.h"
 #include "blockflow/plugin_loader.h"
@@ -48,27 +51,80 @@ bool check_expectations(const TestConfig& config, const std::vector<std::pair<st
   return ok;
 }
 
+// What a JSON file found in a folder is. Every diagram has the top-level key "blockflow" (the
+// format version; the loader refuses a file without it, diagram.version), and other JSON files
+// (package.json, an editor's settings, a network's initial_weights beside its diagram) have not.
+// A file that is not valid JSON up to that key cannot be told apart from a broken diagram, so
+// it is taken for one, and fails.
+enum class JsonKind { diagram, other };
+
+JsonKind json_kind(const fs::path& file) {
+  struct TopLevelKey : nlohmann::json_sax<nlohmann::json> {
+    int depth = 0;
+    bool found = false, broken = false;
+    bool null() override { return true; }
+    bool boolean(bool) override { return true; }
+    bool number_integer(number_integer_t) override { return true; }
+    bool number_unsigned(number_unsigned_t) override { return true; }
+    bool number_float(number_float_t, const string_t&) override { return true; }
+    bool string(string_t&) override { return true; }
+    bool binary(binary_t&) override { return true; }
+    bool start_object(std::size_t) override {
+      ++depth;
+      return true;
+    }
+    bool key(string_t& k) override {
+      found = depth == 1 && k == "blockflow";
+      return !found;  // found: stop reading
+    }
+    bool end_object() override {
+      --depth;
+      return true;
+    }
+    bool start_array(std::size_t) override { return depth++ > 0; }  // an array at the top: not a diagram
+    bool end_array() override {
+      --depth;
+      return true;
+    }
+    bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override {
+      broken = true;
+      return false;
+    }
+  } sax;
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return JsonKind::diagram;  // unreadable: the loader says why
+  nlohmann::json::sax_parse(in, &sax, nlohmann::json::input_format_t::json, true, true);
+  return sax.found || sax.broken ? JsonKind::diagram : JsonKind::other;
+}
+
 // Diagram files under the given paths: files as given, folders searched recursively for
-// *.json, skipping golden folders named "expected" and run output folders (with a summary.json).
-std::vector<fs::path> collect(const std::vector<std::string>& paths, std::string& error) {
+// *.json, skipping hidden files and folders (.vscode, .git), golden folders named "expected",
+// run output folders (with a summary.json), and JSON files that are not diagrams (`skipped`).
+std::vector<fs::path> collect(const std::vector<std::string>& paths, std::vector<fs::path>& skipped, std::string& error) {
   std::vector<fs::path> out;
   for (const auto& p : paths) {
     std::error_code ec;
     if (fs::is_regular_file(p, ec)) {
       out.emplace_back(p);
     } else if (fs::is_directory(p, ec)) {
-      std::vector<fs::path> found;
+      std::vector<fs::path> found, others;
       for (auto it = fs::recursive_directory_iterator(p, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
-        // Golden folders, and the output folders of runs (a summary.json in them), hold no diagrams.
+        // Hidden entries are an editor's or a tool's; golden folders, and the output folders of
+        // runs (a summary.json in them), hold no diagrams.
         std::error_code probe;
-        if (it->is_directory() && (it->path().filename() == "expected" || fs::exists(it->path() / "summary.json", probe))) {
+        const std::string name = it->path().filename().string();
+        if (it->is_directory() &&
+            (name.front() == '.' || name == "expected" || fs::exists(it->path() / "summary.json", probe))) {
           it.disable_recursion_pending();
           continue;
         }
-        if (it->is_regular_file() && it->path().extension() == ".json") found.push_back(it->path());
+        if (name.front() == '.' || !it->is_regular_file() || it->path().extension() != ".json") continue;
+        (json_kind(it->path()) == JsonKind::diagram ? found : others).push_back(it->path());
       }
       std::sort(found.begin(), found.end());
+      std::sort(others.begin(), others.end());
       out.insert(out.end(), found.begin(), found.end());
+      skipped.insert(skipped.end(), others.begin(), others.end());
     } else {
       error = fs::exists(p, ec) ? "error[file.read] " + p + ": not a regular file or a folder"
                                 : "error[file.not_found] " + p + ": no such file or folder";
@@ -229,15 +285,23 @@ void add_test_command(CLI::App& app, TestOptions& options) {
 int run_test_command(const TestOptions& options) {
   std::string error;
   auto paths = options.paths.empty() ? std::vector<std::string>{"diagrams"} : options.paths;
-  auto files = collect(paths, error);
+  std::vector<fs::path> skipped;
+  auto files = collect(paths, skipped, error);
   if (!error.empty()) {
     std::fprintf(stderr, "%s\n", error.c_str());
     return 2;
   }
+  const std::string skipped_text =
+      skipped.empty() ? ""
+                      : std::to_string(skipped.size()) + " JSON file" + (skipped.size() == 1 ? "" : "s") +
+                            " skipped: not a diagram (no top-level \"blockflow\" key)";
   if (files.empty()) {
-    std::fprintf(stderr, "error[test.none] no diagram files (*.json) under %s\n", paths[0].c_str());
+    std::fprintf(stderr, "error[test.none] no diagram files (*.json) under %s%s\n", paths[0].c_str(),
+                 skipped.empty() ? "" : ("; " + skipped_text).c_str());
     return 2;
   }
+  if (!options.quiet)
+    for (const auto& f : skipped) std::printf("SKIP %s (not a diagram: no top-level \"blockflow\" key)\n", f.string().c_str());
   std::vector<Outcome> outcomes(files.size());
   std::atomic<std::size_t> next{0};
   auto worker = [&] {
@@ -254,12 +318,13 @@ int run_test_command(const TestOptions& options) {
     if (o.changed) ++changed;
     if (!o.ok || !options.quiet) std::fputs(o.text.c_str(), stdout);
   }
+  const std::string skips = skipped.empty() ? "" : "; " + skipped_text;
   if (options.update)
-    std::printf("blockflow test: %zu diagram%s, %zu updated, %zu unchanged, %zu failed\n", files.size(),
-                files.size() == 1 ? "" : "s", changed, files.size() - failed - changed, failed);
+    std::printf("blockflow test: %zu diagram%s, %zu updated, %zu unchanged, %zu failed%s\n", files.size(),
+                files.size() == 1 ? "" : "s", changed, files.size() - failed - changed, failed, skips.c_str());
   else
-    std::printf("blockflow test: %zu diagram%s, %zu passed, %zu failed\n", files.size(), files.size() == 1 ? "" : "s",
-                files.size() - failed, failed);
+    std::printf("blockflow test: %zu diagram%s, %zu passed, %zu failed%s\n", files.size(), files.size() == 1 ? "" : "s",
+                files.size() - failed, failed, skips.c_str());
   return failed ? 1 : 0;
 }
 
