@@ -218,7 +218,8 @@ TEST_P(CliSignals, KeepsEveryFinishedRow) {
   std::ifstream log(dir / "log.txt");
   std::stringstream ls;
   ls << log.rdbuf();
-  EXPECT_NE(ls.str().find("interrupted at t = "), std::string::npos) << ls.str();
+  // with an id, as every other run error, on stderr and in summary.json
+  EXPECT_NE(ls.str().find("error[run.interrupted] interrupted at t = "), std::string::npos) << ls.str();
 
   std::ifstream csv(dir / "out" / "log.csv");
   ASSERT_TRUE(csv.good()) << "no log.csv after SIG" << GetParam();
@@ -245,6 +246,7 @@ TEST_P(CliSignals, KeepsEveryFinishedRow) {
   std::ifstream sj(dir / "out" / "summary.json");
   auto summary = nlohmann::json::parse(sj);
   EXPECT_FALSE(summary["completed"].get<bool>());
+  EXPECT_EQ(summary["error"].get<std::string>().rfind("error[run.interrupted] interrupted at t = ", 0), 0u) << summary;
   EXPECT_NEAR(summary["t_reached"].get<double>(), last_t, 0.0100001);
   for (const auto& e : fs::directory_iterator(dir / "out")) EXPECT_NE(e.path().extension(), ".tmp") << e.path();
   fs::remove_all(dir);

@@ -344,6 +344,29 @@ TEST_F(Plots, AFailingGnuplotIsAWarningNamingThePlotNotAFailedRun) {
   EXPECT_NE(plots[0]["why"].get<std::string>().find("all points y value undefined"), std::string::npos) << plots;
 }
 
+// SIGTERM while the plots are drawn (a stand-in gnuplot that waits): the run is complete and
+// kept, exit 3, and summary.json's error has its id, as every other run error.
+TEST_F(Plots, AnInterruptWhileDrawingKeepsTheRunAndSaysSoWithAnId) {
+  const fs::path bin = dir_ / "slow-bin";
+  fs::create_directories(bin);
+  const fs::path started = dir_ / "gnuplot-started";
+  std::ofstream(bin / "gnuplot") << "#!/bin/sh\ntouch '" << started.string() << "'\nexec sleep 60\n";
+  fs::permissions(bin / "gnuplot", fs::perms::owner_all);
+  const auto d = diagram(R"([{"file": "log.png"}])");
+  std::string said;
+  const std::string cmd = "PATH='" + bin.string() + ":/usr/bin:/bin'; " + std::string(BLOCKFLOW_CLI) + " run -q " + d + out_arg() +
+                          " 2>&1 & pid=$!; i=0; while [ ! -e '" + started.string() +
+                          "' ] && [ $i -lt 600 ]; do sleep 0.05; i=$((i+1)); done; kill -TERM $pid; wait $pid";
+  EXPECT_EQ(run_shell(cmd, &said), 3) << said;
+  EXPECT_NE(said.find("blockflow: interrupted while drawing the plots; the run is complete"), std::string::npos) << said;
+  const auto summary = nlohmann::json::parse(slurp(out() / "summary.json"));
+  EXPECT_TRUE(summary["completed"].get<bool>()) << summary;
+  EXPECT_EQ(summary["error"], "error[run.interrupted] interrupted while drawing the plots; the run is complete") << summary;
+  EXPECT_EQ(summary["plots"][0]["why"], "interrupted") << summary;
+  EXPECT_TRUE(fs::exists(out() / "log.csv"));
+  EXPECT_TRUE(temporaries(out()).empty());
+}
+
 // A real gnuplot failing: a window after the end of the run has no points to draw.
 TEST_F(Plots, AWindowWithNoDataIsAWarning) {
   SKIP_WITHOUT_GNUPLOT();

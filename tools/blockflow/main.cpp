@@ -291,7 +291,7 @@ int cmd_run(const Common& c, const std::string& out_opt, bool quiet, bool no_plo
   try {
     sim->run();
     if (sim->stopped()) {
-      error = "interrupted at t = " + std::to_string(sim->context().t) + " s";
+      error = bf::RunError("run.interrupted", "interrupted at t = " + std::to_string(sim->context().t) + " s").format();
       code = kExitRun;
     }
   } catch (const bf::RunError& e) {
@@ -359,7 +359,8 @@ int cmd_run(const Common& c, const std::string& out_opt, bool quiet, bool no_plo
   set_plot_signal_handler(false);
   // Interrupted while drawing: the run is complete and kept, but not every plot is drawn.
   const bool plots_interrupted = g_plot_stop && code == kExitOk;
-  if (plots_interrupted) summary["error"] = "interrupted while drawing the plots";
+  if (plots_interrupted)
+    summary["error"] = bf::RunError("run.interrupted", "interrupted while drawing the plots; the run is complete").format();
   try {
     commit_text(summary_file, summary.dump(2) + "\n");
   } catch (const bf::RunError& e) {
