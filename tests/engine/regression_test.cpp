@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -94,6 +95,65 @@ TEST(Regression, StructuralDifferencesAreNamed) {
   EXPECT_EQ(cols.problems[0], "columns differ: expected [y], got [z]");
 }
 
+// Goldens of every row compared with a run that keeps every 3rd ("every": 3): one line that
+// says so, and the samples compared are those of the same time (rows 0, 3, 6, 9 of the goldens).
+TEST(Regression, GoldensThinnedDifferentlyAreNamedAndOnlyRowsOfTheSameTimeCompared) {
+  TestConfig c;
+  c.every = 3;
+  const auto goldens = table({0, 1, 2, 3, 4, 5, 6, 7, 8, 9}, {0, 10, 20, 30, 40, 50, 60, 70, 80, 90});
+  auto r = compare_tables("s", goldens, table({0, 3, 6, 9}, {0, 30, 60, 90}), c);
+  EXPECT_EQ(r.thinned, 3);
+  ASSERT_EQ(r.problems.size(), 1u);
+  EXPECT_EQ(r.problems[0],
+            "the goldens are thinned differently: this run keeps every 3rd of their 10 rows (4 rows), as if they were "
+            "recorded with \"every\": 1 (now 3) or a 3 times shorter scope period or solver step; the 4 rows at the same "
+            "times are compared");
+  ASSERT_EQ(r.signals.size(), 1u);
+  EXPECT_EQ(r.signals[0].samples, 4);
+  EXPECT_TRUE(r.signals[0].ok());
+  // A value that changed too is still found, at its own time.
+  r = compare_tables("s", goldens, table({0, 3, 6, 9}, {0, 30, 61, 90}), c);
+  ASSERT_EQ(r.signals.size(), 1u);
+  EXPECT_EQ(r.signals[0].failures, 1);
+  EXPECT_EQ(r.signals[0].first_t, 6.0);
+  EXPECT_EQ(r.signals[0].first_expected, 60.0);
+  EXPECT_EQ(r.signals[0].first_actual, 61.0);
+  // The other way round: goldens kept at every 2nd row ("every": 2), a run of every row.
+  c.every = 1;
+  r = compare_tables("s", table({0, 2, 4}, {0, 20, 40}), table({0, 1, 2, 3, 4}, {0, 10, 20, 30, 40}), c);
+  EXPECT_EQ(r.thinned, 2);
+  ASSERT_EQ(r.problems.size(), 1u);
+  EXPECT_EQ(r.problems[0],
+            "the goldens are thinned differently: they keep every 2nd of this run's 5 rows (3 rows), as if they were "
+            "recorded with \"every\": 2 (now 1) or a 2 times longer scope period or solver step; the 3 rows at the same "
+            "times are compared");
+  EXPECT_TRUE(r.signals[0].ok());
+  // Not a thinning: a run cut short (the same times, fewer of them) is a row count.
+  r = compare_tables("s", table({0, 1, 2, 3}, {0, 1, 2, 3}), table({0, 1}, {0, 1}), c);
+  EXPECT_EQ(r.thinned, 0);
+  // Every 2nd row but not ending where "every": 2 would (5 rows keep 3): not a thinning either.
+  r = compare_tables("s", table({0, 1, 2, 3, 4}, {0, 1, 2, 3, 4}), table({0, 2}, {0, 2}), c);
+  EXPECT_EQ(r.thinned, 0);
+}
+
+// Rows whose times differ are not compared sample by sample: an offset that shifted the rows
+// from row 3 on is one structural line, not wrong values at the shifted rows.
+TEST(Regression, RowsAtOtherTimesAreNotComparedSampleBySample) {
+  TestConfig c;
+  auto r = compare_tables("s", table({0, 1, 2, 3}, {0, 0, 1, 1}), table({0, 1, 2.5, 3.5}, {0, 0, 0, 0}), c);
+  ASSERT_EQ(r.problems.size(), 1u);
+  EXPECT_EQ(r.problems[0],
+            "the time of row 3 differs: expected t = 2, got 2.5 (a changed period, offset or t_end?); the rows from it on "
+            "are not compared");
+  ASSERT_EQ(r.signals.size(), 1u);
+  EXPECT_EQ(r.signals[0].samples, 2);
+  EXPECT_TRUE(r.signals[0].ok());
+  // and the row count says how many were compared
+  r = compare_tables("s", table({0, 1, 2, 3}, {0, 0, 1, 1}), table({0, 1, 2.5}, {0, 0, 0}), c);
+  ASSERT_EQ(r.problems.size(), 2u);
+  EXPECT_EQ(r.problems[0], "expected 4 rows, got 3 (the first 2 are compared)");
+}
+
 TEST(Regression, NaNMatchesOnlyNaN) {
   TestConfig c;
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -110,6 +170,36 @@ TEST(Regression, GoldenCsvRoundTripsExactly) {
   EXPECT_EQ(back.t, t.t);
   EXPECT_EQ(back.rows, t.rows);  // bit-identical
   fs::remove(p);
+}
+
+// Every test.config problem names its line in the file, as every other diagram error does; a
+// key with a '/' is escaped in the pointer (~1), and still found.
+TEST(Regression, TestConfigProblemsNameTheirLine) {
+  const std::string text =
+      "{ \"blockflow\": 1,\n"                                 // 1
+      "  \"simulation\": { \"t_end\": 1 },\n"                 // 2
+      "  \"blocks\": [ { \"id\": \"c\", \"type\": \"constant\" } ],\n"  // 3
+      "  \"test\": {\n"                                      // 4
+      "    \"atol\": \"x\",\n"                                // 5
+      "    \"signals\": { \"a/b\": { \"rtol\": -1 } },\n"       // 6
+      "    \"bogus\": 1 },\n"                                  // 7
+      "  \"expect\": { \"metrics.e\": {\n"                     // 8
+      "    \"min\": \"no\", \"max\": 1 } } }\n";                // 9
+  const DiagramSpec spec = parse_diagram(text, "lines.json");
+  try {
+    read_test_config(spec);
+    FAIL() << "the test settings were accepted";
+  } catch (const DiagramError& e) {
+    std::vector<std::string> got;
+    for (const auto& d : e.diagnostics()) got.push_back(d.format());
+    EXPECT_EQ(got, (std::vector<std::string>{
+                       "error[test.config] /test/atol: expected a number >= 0, got \"x\" (line 5)",
+                       "error[test.config] /test/bogus: unknown key \"bogus\"; expected golden, atol, rtol, time_tol, every, "
+                       "signals (line 7)",
+                       "error[test.config] /test/signals/a~1b/rtol: expected a number >= 0, got -1 (line 6)",
+                       "error[test.config] /expect/metrics.e/min: expected a number, got \"no\" (line 9)",
+                   }));
+  }
 }
 
 // ---- the command, on a copy of the first-order lag example ----
@@ -164,6 +254,49 @@ TEST_F(RegressionCli, ASmallParameterChangeFailsNamingTheSignalAndTheTimes) {
   EXPECT_NE(out.find("blockflow test: 1 diagram, 0 passed, 1 failed"), std::string::npos) << out;
 }
 
+// Goldens recorded without "every", a diagram that now has "every": 10 (and the reverse): one
+// line per scope naming the thinning and the way out, no cascade of misaligned samples. The
+// lag's scope records every 0.05 s for 5 s: 100 rows, of which "every": 10 keeps 10.
+TEST_F(RegressionCli, GoldensThinnedDifferentlyAreOneLineThatSuggestsUpdate) {
+  ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
+  std::string s = original_;
+  s.insert(s.find("\"simulation\""), "\"test\": {\"every\": 10},\n  ");
+  write(s);
+  std::string out;
+  EXPECT_EQ(run_cli("test " + diagram(), &out), 1) << out;
+  EXPECT_NE(out.find("  log: the goldens are thinned differently: this run keeps every 10th of their 100 rows (10 rows), as "
+                     "if they were recorded with \"every\": 1 (now 10) or a 10 times shorter scope period or solver step; "
+                     "the 10 rows at the same times are compared; if that is intended, record them again with `blockflow "
+                     "test --update " + diagram() + "`\n"),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(out.find("samples outside"), std::string::npos) << out;
+  EXPECT_EQ(out.find("rows, got"), std::string::npos) << out;
+  EXPECT_EQ(out.find("the time of row"), std::string::npos) << out;
+  // A change of the trace as well is still found, at the rows of the same times (t = 0, 0.5,
+  // ..., 4.5): the first after the step at t = 1 is t = 1.5, where the change is largest
+  // (see ASmallParameterChangeFailsNamingTheSignalAndTheTimes); 7 rows, t = 1.5 ... 4.5.
+  std::string c = changed();
+  c.insert(c.find("\"simulation\""), "\"test\": {\"every\": 10},\n  ");
+  write(c);
+  EXPECT_EQ(run_cli("test " + diagram(), &out), 1) << out;
+  EXPECT_NE(out.find("log.y: 7 of 10 samples outside"), std::string::npos) << out;
+  EXPECT_NE(out.find("first at t = 1.5 (expected"), std::string::npos) << out;
+  EXPECT_NE(out.find("largest error 0.000735 at t = 1.5"), std::string::npos) << out;
+  // Recorded with "every": 10, now without.
+  write(s);
+  ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
+  write(original_);
+  EXPECT_EQ(run_cli("test " + diagram(), &out), 1) << out;
+  EXPECT_NE(out.find("  log: the goldens are thinned differently: they keep every 10th of this run's 100 rows (10 rows), as "
+                     "if they were recorded with \"every\": 10 (now 1) or a 10 times longer scope period or solver step"),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(out.find("samples outside"), std::string::npos) << out;
+  ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
+  EXPECT_EQ(run_cli("test " + diagram(), &out), 0) << out;
+}
+
 TEST_F(RegressionCli, AChangeWithinTheToleranceStillPasses) {
   ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
   std::string s = changed();
@@ -207,6 +340,54 @@ TEST_F(RegressionCli, AFolderSkipsTheOutputFoldersOfRuns) {
   EXPECT_NE(out.find("blockflow test: 1 diagram, 1 passed"), std::string::npos) << out;
 }
 
+// In a folder, only diagrams are tested: hidden files and folders (an editor's) are not
+// searched, and a JSON file without the top-level "blockflow" key every diagram has (a
+// package.json, a network's initial weights beside its diagram) is named and skipped. A file
+// that has the key, or is not valid JSON before it, is a broken diagram and still fails.
+TEST_F(RegressionCli, AFolderSkipsHiddenEntriesAndJsonFilesThatAreNotDiagrams) {
+  ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
+  fs::create_directories(dir_ / ".vscode");
+  std::ofstream(dir_ / ".vscode" / "settings.json") << "{\"editor.tabSize\": 2}";
+  std::ofstream(dir_ / ".draft.json") << "{\"blockflow\": 1}";
+  std::ofstream(dir_ / "package.json") << "{\"name\": \"x\", \"version\": \"1.0.0\"}";
+  std::ofstream(dir_ / "weights.json") << "{\"J\": [0.1], \"B\": [[1]], \"C\": [[1]], \"meta\": {\"blockflow\": 1}}";
+  std::ofstream(dir_ / "list.json") << "[{\"blockflow\": 1}]";
+  std::string out;
+  EXPECT_EQ(run_cli("test " + dir_.string(), &out), 0) << out;
+  EXPECT_NE(out.find("PASS " + diagram()), std::string::npos) << out;
+  for (const char* f : {"package.json", "weights.json", "list.json"})
+    EXPECT_NE(out.find("SKIP " + (dir_ / f).string() + " (not a diagram: no top-level \"blockflow\" key)\n"), std::string::npos)
+        << f << "\n" << out;
+  EXPECT_EQ(out.find("settings.json"), std::string::npos) << out;
+  EXPECT_EQ(out.find(".draft.json"), std::string::npos) << out;
+  EXPECT_NE(out.find("blockflow test: 1 diagram, 1 passed, 0 failed; 3 JSON files skipped: not a diagram (no top-level "
+                     "\"blockflow\" key)\n"),
+            std::string::npos)
+      << out;
+  // -q prints no SKIP line, only the count
+  EXPECT_EQ(run_cli("test -q " + dir_.string(), &out), 0) << out;
+  EXPECT_EQ(out.find("SKIP"), std::string::npos) << out;
+  EXPECT_NE(out.find("3 JSON files skipped"), std::string::npos) << out;
+  // Broken diagrams fail: one cut short after its "blockflow", one that is not JSON before it.
+  std::ofstream(dir_ / "cut.json") << "{\"blockflow\": 1, \"simulation\": {\"t_end\": ";
+  std::ofstream(dir_ / "typo.json") << "{\"name\": \"x\",, \"blockflow\": 1}";
+  EXPECT_EQ(run_cli("test " + dir_.string(), &out), 1) << out;
+  EXPECT_NE(out.find("FAIL " + (dir_ / "cut.json").string() + " (invalid diagram)\n  error[json.parse]"), std::string::npos) << out;
+  EXPECT_NE(out.find("FAIL " + (dir_ / "typo.json").string() + " (invalid diagram)\n  error[json.parse]"), std::string::npos) << out;
+  EXPECT_NE(out.find("blockflow test: 3 diagrams, 1 passed, 2 failed; 3 JSON files skipped"), std::string::npos) << out;
+  // A file given by name is a diagram, whatever it holds.
+  EXPECT_EQ(run_cli("test " + (dir_ / "package.json").string(), &out), 1) << out;
+  EXPECT_NE(out.find("error[diagram.version]"), std::string::npos) << out;
+  // A folder with no diagram at all is a usage error, which says what was skipped.
+  fs::create_directories(dir_ / "only");
+  std::ofstream(dir_ / "only" / "package.json") << "{}";
+  EXPECT_EQ(run_cli("test " + (dir_ / "only").string(), &out), 2) << out;
+  EXPECT_NE(out.find("error[test.none] no diagram files (*.json) under " + (dir_ / "only").string() +
+                     "; 1 JSON file skipped: not a diagram (no top-level \"blockflow\" key)"),
+            std::string::npos)
+      << out;
+}
+
 TEST_F(RegressionCli, UpdateSaysWhatChanged) {
   ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
   write(changed());
@@ -220,6 +401,34 @@ TEST_F(RegressionCli, UpdateSaysWhatChanged) {
   EXPECT_NE(out.find("UNCHANGED " + diagram()), std::string::npos) << out;
   EXPECT_NE(out.find("blockflow test: 1 diagram, 0 updated, 1 unchanged, 0 failed"), std::string::npos) << out;
   EXPECT_EQ(fs::last_write_time(dir_ / "expected" / "lag" / "log.csv"), written);  // not rewritten
+}
+
+// With two scopes, each golden's changes are listed under its own line, in the scopes' order.
+TEST_F(RegressionCli, UpdateListsEachGoldensChangesUnderIt) {
+  const auto with_second_scope = [](std::string s) {
+    const std::string block = "{ \"id\": \"log\",";
+    s.insert(s.find(block), "{ \"id\": \"slow\", \"type\": \"scope\", \"params\": { \"period\": 0.1 } },\n    ");
+    const std::string connection = "{ \"from\": \"u.y\", \"to\": \"log.u1\" }";
+    s.insert(s.find(connection), "{ \"from\": \"y.y\", \"to\": \"slow.u1\" },\n    ");
+    return s;
+  };
+  write(with_second_scope(original_));
+  ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
+  write(with_second_scope(changed()));
+  std::string out;
+  ASSERT_EQ(run_cli("test --update " + diagram(), &out), 0) << out;
+  const auto log = out.find("  updated " + (dir_ / "expected" / "lag" / "log.csv").string());
+  const auto log_change = out.find("    log.y: ");
+  const auto slow = out.find("  updated " + (dir_ / "expected" / "lag" / "slow.csv").string());
+  const auto slow_change = out.find("    slow.y.y: ");
+  ASSERT_NE(log, std::string::npos) << out;
+  ASSERT_NE(slow, std::string::npos) << out;
+  ASSERT_NE(log_change, std::string::npos) << out;
+  ASSERT_NE(slow_change, std::string::npos) << out;
+  EXPECT_LT(slow, log) << out;  // the block order: slow is listed first
+  EXPECT_LT(slow, slow_change) << out;
+  EXPECT_LT(slow_change, log) << out;
+  EXPECT_LT(log, log_change) << out;
 }
 
 // --update never deletes a file: with the goldens in the diagram's own folder ("golden": "."),
@@ -291,7 +500,13 @@ TEST_F(RegressionCli, BadTestConfigIsReported) {
   write(s);
   std::string out;
   EXPECT_EQ(run_cli("test " + diagram(), &out), 1);
-  EXPECT_NE(out.find("error[test.config] /test/atoll: unknown key \"atoll\""), std::string::npos) << out;
+  // with the line of the key, as every other diagram error has
+  const auto at = s.find("\"test\"");
+  const std::string line = std::to_string(1 + std::count(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
+  EXPECT_NE(out.find("error[test.config] /test/atoll: unknown key \"atoll\"; expected golden, atol, rtol, time_tol, every, "
+                     "signals (line " + line + ")"),
+            std::string::npos)
+      << out;
 }
 
 // Same diagram, same parameters: bit-identical traces, whatever --jobs. The copies demand zero
