@@ -89,8 +89,12 @@ class Loader {
     // The JSON parser stops at a NUL byte as at the end of the text: a file with a diagram, a
     // NUL and anything after it would pass. A diagram is text; a NUL is never in one.
     if (const auto nul = text_.find('\0'); nul != std::string::npos) {
+      // UTF-16 (an editor's "Unicode") puts a NUL beside every ASCII letter, often after a BOM.
+      const bool utf16 = text_.size() >= 2 && (text_.compare(0, 2, "\xff\xfe") == 0 || text_.compare(0, 2, "\xfe\xff") == 0 ||
+                                               nul <= 1);
       diags_.add("json.parse", "", source_ + " is not valid JSON: a NUL byte (\\x00) at byte " + std::to_string(nul + 1) +
-                                      "; a diagram is text", line_at(nul));
+                                      (utf16 ? "; the file looks like UTF-16: save it as UTF-8" : "; a diagram is text"),
+                 line_at(nul));
       diags_.throw_if_any();
     }
     try {

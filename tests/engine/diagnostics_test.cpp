@@ -34,6 +34,16 @@ TEST(Diagnostics, GarbageBytesAreShownEscaped) {
             "invalid literal; last read: '\\xff' (line 1)");
 }
 
+// A diagram saved as UTF-16 (with or without its byte-order mark) is named as such; a NUL
+// elsewhere is just not text.
+TEST(Diagnostics, Utf16IsNamed) {
+  const std::string utf16le("\xff\xfe{\0\n\0}\0", 8), bare("{\0}\0", 4), late("{\"a\": 1}\0", 9);
+  EXPECT_NE(only(utf16le).find("a NUL byte (\\x00) at byte 4; the file looks like UTF-16: save it as UTF-8"), std::string::npos)
+      << only(utf16le);
+  EXPECT_NE(only(bare).find("at byte 2; the file looks like UTF-16"), std::string::npos) << only(bare);
+  EXPECT_NE(only(late).find("at byte 9; a diagram is text"), std::string::npos) << only(late);
+}
+
 // A number too large for a double: the parser's exception has no position; the line is found
 // from the number's text.
 TEST(Diagnostics, NumberOverflowNamesItsLine) {
