@@ -367,14 +367,21 @@ TEST_F(Plots, AnInterruptWhileDrawingKeepsTheRunAndSaysSoWithAnId) {
   EXPECT_TRUE(temporaries(out()).empty());
 }
 
-// A real gnuplot failing: a window after the end of the run has no points to draw.
-TEST_F(Plots, AWindowWithNoDataIsAWarning) {
+// A window that starts after the end of the run (t_end 1 s; or a run shortened by --t-end) has
+// no points to draw: a warning that says so, not gnuplot's complaint; the run succeeds.
+TEST_F(Plots, AWindowAfterTheEndIsAWarning) {
   SKIP_WITHOUT_GNUPLOT();
   const auto d = diagram(R"([{"file": "late.png", "from": 5, "to": 6}, {"file": "ok.svg"}])");
   std::string said;
   ASSERT_EQ(run_cli("run " + d + out_arg() + " -q", &said), 0) << said;
-  EXPECT_NE(said.find("plots: late.png (scope 'log', plots/0) not rendered: gnuplot exited with status 1: "), std::string::npos)
+  EXPECT_NE(said.find("plots: late.png (scope 'log', plots/0) not rendered: its window starts at 5 s, at or after t_end "
+                      "(1 s): no rows to draw"),
+            std::string::npos)
       << said;
+  said.clear();
+  ASSERT_EQ(run_cli("run " + d + out_arg() + " -q --t-end 0.5", &said), 0) << said;
+  EXPECT_NE(said.find("not rendered: its window starts at 5 s, at or after t_end (0.5 s)"), std::string::npos) << said;
+  ASSERT_EQ(run_cli("run " + d + out_arg() + " -q", &said), 0) << said;
   EXPECT_FALSE(fs::exists(out() / "late.png"));
   EXPECT_TRUE(fs::exists(out() / "ok.svg"));
   EXPECT_TRUE(temporaries(out()).empty());

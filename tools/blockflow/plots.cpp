@@ -231,6 +231,14 @@ std::vector<PlotJob> collect_plots(const Diagram& diagram, const DiagramSpec& sp
                      spec.line_of ? spec.line_of(pointer) : 0);
         break;
       }
+      // A window that starts at or after t_end (a run shortened with --t-end) has nothing to draw:
+      // said as such, not as gnuplot's "all points y value undefined".
+      if (plot.from && !(*plot.from < spec.simulation.t_end)) {
+        char text[160];
+        std::snprintf(text, sizeof text, "its window starts at %.12g s, at or after t_end (%.12g s): no rows to draw", *plot.from,
+                      spec.simulation.t_end);
+        job.empty = text;
+      }
       jobs.push_back(std::move(job));
     }
   }
@@ -298,6 +306,9 @@ nlohmann::json make_plots(const std::vector<PlotJob>& jobs, const fs::path& out,
       } else if (stop && *stop) {
         why = "interrupted";
         ++interrupted;
+      } else if (!job.empty.empty()) {
+        why = job.empty;
+        warn = true;
       } else if (!gnuplot) {
         why = "gnuplot not found on PATH";
         waiting.push_back(plot.script());

@@ -21,6 +21,7 @@ struct PlotJob {
   const blocks::ScopePlot* plot = nullptr;
   std::string csv;                    // the scope's CSV, relative to the output folder
   std::vector<int> columns;           // gnuplot column numbers (1 is t) of plot->signals
+  std::string empty;                  // why the plot has no rows ("its window starts at ..."), or ""
 };
 
 // The plots of every scope of the diagram, in block order. Two scopes that would write the same
