@@ -186,10 +186,14 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
               "no block '" + r.block + "' in the diagram (\"" + r.text() + "\")" + (near.empty() ? "" : "; similar: " + near));
     return -1;
   };
+  const auto reported = [&](const std::string& id) { return ignored_.count(id) || ambiguous_ports.count(id); };
   for (const auto& e : edges_) {
-    if (ignored_.count(e.from.block) || ignored_.count(e.to.block) || ambiguous_ports.count(e.from.block) ||
-        ambiguous_ports.count(e.to.block)) {  // already reported
+    if (reported(e.from.block) || reported(e.to.block)) {  // already reported
       partly_wired.insert(e.to.block);
+      // The other end is still checked: from a block with a bad parameter to a block that does
+      // not exist is two mistakes, both listed.
+      if (!reported(e.from.block)) resolve_block(e.from, e.pointer, "from");
+      if (!reported(e.to.block)) resolve_block(e.to, e.pointer, "to");
       continue;
     }
     int fb = resolve_block(e.from, e.pointer, "from");

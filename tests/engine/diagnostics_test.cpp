@@ -118,6 +118,18 @@ TEST(Diagnostics, AMisspeltConnectionIsOneError) {
             "port), got \"c.y+\" (line 3)");
 }
 
+// A bad parameter and a connection from that block to a block that does not exist are two
+// mistakes, and both are listed (the connection used to be skipped whole with its block).
+TEST(Diagnostics, AConnectionFromABrokenBlockStillHasItsOtherEndChecked) {
+  const auto d = rejection(diagram(R"([{"id": "src", "type": "sine", "params": {"amplitude": "x"}}])",
+                                   R"([{"from": "src.y", "to": "log.u1"}])"));
+  ASSERT_EQ(d.size(), 2u);
+  EXPECT_EQ(d[0].id, "param.type");
+  EXPECT_EQ(d[0].pointer, "/blocks/0/params/amplitude");
+  EXPECT_EQ(d[1].id, "connect.unknown_block");
+  EXPECT_EQ(d[1].pointer, "/connections/0/to");
+}
+
 TEST(Diagnostics, UnknownParameterListsTheKnownOnes) {
   EXPECT_EQ(only(diagram(R"([{"id": "g", "type": "saturation", "params": {"lower": -1, "uper": 2}},
                              {"id": "c", "type": "constant"}])",
