@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -395,6 +397,11 @@ TEST_F(RegressionCli, UpdateSaysWhatChanged) {
   ASSERT_EQ(run_cli("test --update " + diagram(), &out), 0) << out;
   EXPECT_NE(out.find("updated " + (dir_ / "expected" / "lag" / "log.csv").string()), std::string::npos) << out;
   EXPECT_NE(out.find("log.y: 79 of 100 samples changed"), std::string::npos) << out;
+  // y = K (1 - e^(-a (t - 1))) with K = 2 changes most near t - 1 = 1/a = 0.5 (a sample): by
+  // 2 (e^-1 - e^-1.001) = 7.354e-4, printed to 3 digits.
+  const auto at = out.find("samples changed, largest change ");
+  ASSERT_NE(at, std::string::npos) << out;
+  EXPECT_NEAR(std::stod(out.substr(at + 32)), 2.0 * (std::exp(-1.0) - std::exp(-1.001)), 1e-6) << out;
   EXPECT_NE(out.find("blockflow test: 1 diagram, 1 updated, 0 unchanged, 0 failed"), std::string::npos) << out;
   const auto written = fs::last_write_time(dir_ / "expected" / "lag" / "log.csv");
   ASSERT_EQ(run_cli("test --update " + diagram(), &out), 0);

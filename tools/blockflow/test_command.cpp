@@ -203,10 +203,12 @@ Outcome test_one(const fs::path& file, bool update) {
               what = "updated";
               for (const auto& p : r.problems) changes += "    " + p + "\n";
               for (const auto& s : r.signals)
-                if (!s.ok())
+                if (!s.ok()) {
+                  char largest[32];  // 3 digits: 7.35e-4 or 4.2e-11, where %f would print 0.000000
+                  std::snprintf(largest, sizeof largest, "%.3g", s.worst_error);
                   changes += "    " + s.signal + ": " + std::to_string(s.failures) + " of " + std::to_string(s.samples) +
-                             " samples changed, largest change " + std::to_string(s.worst_error) + " at t = " +
-                             format_double(s.worst_t) + "\n";
+                             " samples changed, largest change " + largest + " at t = " + format_double(s.worst_t) + "\n";
+                }
             }
           } catch (const std::exception&) {
             what = "rewritten (the old file could not be read)";
