@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <string>
@@ -57,6 +58,7 @@ void expect_matches(const nlohmann::json& steps, const std::map<std::string, std
       if (e > worst) worst = e, at = k;
     }
     EXPECT_LT(worst, 1e-9) << name << ": largest difference " << worst << " at step " << at;
+    std::printf("  %-6s largest difference from the reference %.2g (step %zu)\n", name.c_str(), worst, at);  // docs/paper.md quotes these
   }
 }
 
