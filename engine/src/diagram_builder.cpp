@@ -182,6 +182,11 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
     for (const auto& [id, i] : index)
       if (id.size() > 1 && (id.find(r.block) != std::string::npos || r.block.find(id) != std::string::npos))
         near += (near.empty() ? "" : ", ") + id;
+    if (near.empty()) {  // a misspelt id ("G" for g, "motr")
+      std::vector<std::string> ids;
+      for (const auto& [id, i] : index) ids.push_back(id);
+      near = detail::closest_name(r.block, ids);
+    }
     diags.add("connect.unknown_block", ptr + "/" + end,
               "no block '" + r.block + "' in the diagram (\"" + r.text() + "\")" + (near.empty() ? "" : "; similar: " + near));
     return -1;
@@ -198,7 +203,10 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
     }
     int fb = resolve_block(e.from, e.pointer, "from");
     int tb = resolve_block(e.to, e.pointer, "to");
-    if (fb < 0 || tb < 0) continue;
+    if (fb < 0 || tb < 0) {
+      partly_wired.insert(e.to.block);  // its input is not also claimed unconnected
+      continue;
+    }
     int fp = -1, tp = -1;
     const Block& F = *blocks[fb];
     const Block& T = *blocks[tb];
@@ -211,7 +219,7 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
       fp = F.output_index(e.from.port);
       if (fp < 0) {
         std::string hint = F.input_index(e.from.port) >= 0 ? "; '" + e.from.port + "' is an input, connections go from an output" : "";
-        if (hint.empty()) hint = detail::did_you_mean(e.from.port, port_names(F.outputs()));
+        if (hint.empty()) hint = detail::did_you_mean_aside(e.from.port, port_names(F.outputs()));
         diags.add("connect.unknown_port", e.pointer + "/from",
                   who(fb) + " has no output '" + e.from.port + "'" + hint + "; outputs: " + port_list(F.outputs()));
       }
@@ -225,7 +233,7 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
       tp = T.input_index(e.to.port);
       if (tp < 0) {
         std::string hint = T.output_index(e.to.port) >= 0 ? "; '" + e.to.port + "' is an output, connections go to an input" : "";
-        if (hint.empty()) hint = detail::did_you_mean(e.to.port, port_names(T.inputs()));
+        if (hint.empty()) hint = detail::did_you_mean_aside(e.to.port, port_names(T.inputs()));
         diags.add("connect.unknown_port", e.pointer + "/to",
                   who(tb) + " has no input '" + e.to.port + "'" + hint + "; inputs: " + port_list(T.inputs()));
       }

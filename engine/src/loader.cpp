@@ -93,7 +93,7 @@ class Loader {
       const bool utf16 = text_.size() >= 2 && (text_.compare(0, 2, "\xff\xfe") == 0 || text_.compare(0, 2, "\xfe\xff") == 0 ||
                                                nul <= 1);
       diags_.add("json.parse", "", source_ + " is not valid JSON: a NUL byte (\\x00) at byte " + std::to_string(nul + 1) +
-                                      (utf16 ? "; the file looks like UTF-16: save it as UTF-8" : "; a diagram is text"),
+                                      (utf16 ? "; the file looks like UTF-16 or UTF-32: save it as UTF-8" : "; a diagram is text"),
                  line_at(nul));
       diags_.throw_if_any();
     }

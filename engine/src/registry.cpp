@@ -109,7 +109,7 @@ Params Registry::check_params(const BlockTypeInfo& info, const std::string& bloc
         names.push_back(p.name);
       }
       diags.add("param.unknown", pointer + "/" + name,
-                who + " has no parameter '" + name + "'" + detail::did_you_mean(name, names) + "; known: " +
+                who + " has no parameter '" + name + "'" + detail::did_you_mean_aside(name, names) + "; known: " +
                     (known.empty() ? "(none)" : known));
       continue;
     }
@@ -141,7 +141,7 @@ std::string Registry::type_hint(const std::string& type) const {
   // The nearest spelling ("dc_moter", "Sine"), else the types that contain the word or are
   // contained in it ("gains"; "lowpass" for a plugin's "lowpass_filter").
   std::string hint = detail::did_you_mean(type, names), near;
-  if (hint.empty()) {
+  if (hint.empty() && type.size() >= 3) {  // "" or "a" is in every other name
     for (const auto& name : names)
       if (name.find(type) != std::string::npos || type.find(name) != std::string::npos) near += (near.empty() ? "" : ", ") + name;
     if (!near.empty()) hint = "; did you mean: " + near;

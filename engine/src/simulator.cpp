@@ -147,6 +147,13 @@ Simulator::Simulator(const Diagram& diagram, SimulationSettings settings)
                                                     " s, from " + diagram_.base_tick_source() + ") is " + time_text(ticks) +
                                                     " ticks; at most 9e15 (shorten t_end or use longer periods)");
     end_tick_ = static_cast<long long>(ticks);
+    // With exact tick times the first tick at or after t_end is found exactly (the estimate's
+    // 1e-9 of a tick is too little once a run has millions of them: a row at t_end itself, or
+    // none at 0.3 when t_end is 0.30000000000000004).
+    if (diagram_.exact_ticks()) {
+      while (end_tick_ > 0 && diagram_.tick_time(end_tick_ - 1) >= settings_.t_end) --end_tick_;
+      while (diagram_.tick_time(end_tick_) < settings_.t_end) ++end_tick_;
+    }
   }
   context_ = diagram_.make_context();
   derivatives_->prepare();

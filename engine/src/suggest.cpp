@@ -6,18 +6,23 @@
 namespace blockflow::detail {
 
 namespace {
-// Edit distance with adjacent transpositions (optimal string alignment).
+constexpr std::size_t kLongest = 200;  // longer words are not names anyone misspelt
+
+// Edit distance with adjacent transpositions (optimal string alignment), in three rolling rows.
 std::size_t distance(const std::string& a, const std::string& b) {
-  const std::size_t n = a.size(), m = b.size();
-  std::vector<std::vector<std::size_t>> d(n + 1, std::vector<std::size_t>(m + 1));
-  for (std::size_t i = 0; i <= n; ++i) d[i][0] = i;
-  for (std::size_t j = 0; j <= m; ++j) d[0][j] = j;
-  for (std::size_t i = 1; i <= n; ++i)
+  const std::size_t m = b.size();
+  std::vector<std::size_t> two(m + 1), one(m + 1), cur(m + 1);
+  for (std::size_t j = 0; j <= m; ++j) one[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
     for (std::size_t j = 1; j <= m; ++j) {
-      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+      cur[j] = std::min({one[j] + 1, cur[j - 1] + 1, one[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) cur[j] = std::min(cur[j], two[j - 2] + 1);
     }
-  return d[n][m];
+    std::swap(two, one);
+    std::swap(one, cur);
+  }
+  return one[m];
 }
 
 std::string lower(std::string s) {
@@ -27,15 +32,17 @@ std::string lower(std::string s) {
 }  // namespace
 
 std::string closest_name(const std::string& word, const std::vector<std::string>& known) {
-  if (word.empty() || word.size() > 200) return "";  // nothing to compare, or not a name
+  if (word.empty() || word.size() > kLongest) return "";
   const std::string w = lower(word);
   for (const auto& k : known)
-    if (k != word && lower(k) == w) return k;
-  const std::size_t limit = word.size() <= 3 ? 1 : 2;
+    if (k != word && k.size() == word.size() && lower(k) == w) return k;
+  // Edits allowed: none for one letter (only another case), 1 for two to four, else 2.
+  const std::size_t limit = word.size() <= 1 ? 0 : word.size() <= 4 ? 1 : 2;
+  if (limit == 0) return "";
   std::string best;
   std::size_t best_d = limit + 1;
   for (const auto& k : known) {
-    if (k == word) continue;
+    if (k == word || k.size() > word.size() + limit || k.size() + limit < word.size()) continue;
     const std::size_t d = distance(w, lower(k));
     if (d < best_d) {
       best_d = d;
@@ -48,6 +55,11 @@ std::string closest_name(const std::string& word, const std::vector<std::string>
 std::string did_you_mean(const std::string& word, const std::vector<std::string>& known) {
   const std::string c = closest_name(word, known);
   return c.empty() ? "" : "; did you mean '" + c + "'?";
+}
+
+std::string did_you_mean_aside(const std::string& word, const std::vector<std::string>& known) {
+  const std::string c = closest_name(word, known);
+  return c.empty() ? "" : " (did you mean '" + c + "'?)";
 }
 
 }  // namespace blockflow::detail

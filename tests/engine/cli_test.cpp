@@ -164,7 +164,7 @@ TEST_F(Cli, ValidateBlocksAndGraph) {
   EXPECT_NE(out.find("unit s"), std::string::npos) << out;
   EXPECT_EQ(run_cli("blocks nosuch", &out), 2);
   EXPECT_EQ(run_cli("blocks dc_moter 2>&1", &out), 2);
-  EXPECT_NE(out.find("no block type 'dc_moter'; did you mean 'dc_motor'?"), std::string::npos) << out;
+  EXPECT_NE(out.find("no block type 'dc_moter'; did you mean 'dc_motor'? (`blockflow blocks` lists them)"), std::string::npos) << out;
   EXPECT_EQ(run_cli("graph " + d, &out), 0);
   EXPECT_NE(out.find("digraph \"hold_demo\""), std::string::npos);
   EXPECT_NE(out.find("\"src\" -> \"hold\" [label=\"y -> u (1)\"]"), std::string::npos) << out;

@@ -2,6 +2,9 @@
 // that they stay useful to the person reading them.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <fstream>
+
 #include "support/test_util.h"
 
 namespace blockflow::testing {
@@ -38,7 +41,7 @@ TEST(Diagnostics, GarbageBytesAreShownEscaped) {
 // elsewhere is just not text.
 TEST(Diagnostics, Utf16IsNamed) {
   const std::string utf16le("\xff\xfe{\0\n\0}\0", 8), bare("{\0}\0", 4), late("{\"a\": 1}\0", 9);
-  EXPECT_NE(only(utf16le).find("a NUL byte (\\x00) at byte 4; the file looks like UTF-16: save it as UTF-8"), std::string::npos)
+  EXPECT_NE(only(utf16le).find("a NUL byte (\\x00) at byte 4; the file looks like UTF-16 or UTF-32: save it as UTF-8"), std::string::npos)
       << only(utf16le);
   EXPECT_NE(only(bare).find("at byte 2; the file looks like UTF-16"), std::string::npos) << only(bare);
   EXPECT_NE(only(late).find("at byte 9; a diagram is text"), std::string::npos) << only(late);
@@ -94,14 +97,14 @@ TEST(Diagnostics, MisspeltTypesParametersAndPortsGetTheNearestName) {
   EXPECT_EQ(type_hint("zero_order_hld"), "zero_order_hold");  // missing
   EXPECT_EQ(type_hint("Sine"), "sine");                      // case
   EXPECT_EQ(only(diagram(R"([{"id": "c", "type": "constant", "params": {"valeu": 2}}])", "[]")),
-            "error[param.unknown] /blocks/0/params/valeu: block 'c' (constant) has no parameter 'valeu'; did you "
-            "mean 'value'?; known: value (line 2)");
+            "error[param.unknown] /blocks/0/params/valeu: block 'c' (constant) has no parameter 'valeu' (did you "
+            "mean 'value'?); known: value (line 2)");
   const auto wired = [](const std::string& from, const std::string& to) {
     return only(diagram(R"([{"id": "c", "type": "constant"}, {"id": "g", "type": "gain"}])",
                         R"([{"from": ")" + from + R"(", "to": ")" + to + R"("}])"));
   };
   const std::string out = wired("c.Y", "g.u");
-  EXPECT_NE(out.find("block 'c' (constant) has no output 'Y'; did you mean 'y'?; outputs: y"), std::string::npos) << out;
+  EXPECT_NE(out.find("block 'c' (constant) has no output 'Y' (did you mean 'y'?); outputs: y"), std::string::npos) << out;
   const std::string in = wired("c.y", "g.inp");
   EXPECT_NE(in.find("block 'g' (gain) has no input 'inp'; inputs: u"), std::string::npos) << in;  // nothing near
 }
@@ -130,11 +133,48 @@ TEST(Diagnostics, AConnectionFromABrokenBlockStillHasItsOtherEndChecked) {
   EXPECT_EQ(d[1].pointer, "/connections/0/to");
 }
 
+// Short words get no far-fetched suggestion: 'x' is one edit from gain's 'k' and 'Rate' two from
+// 'Ra', neither is meant; a misspelt block id in a connection gets the nearest id.
+TEST(Diagnostics, SuggestionsAreNotFarFetched) {
+  const std::string x = only(diagram(R"([{"id": "c", "type": "constant"}, {"id": "g", "type": "gain", "params": {"x": 1}}])",
+                                     R"([{"from": "c.y", "to": "g.u"}])"));
+  EXPECT_EQ(x.find("did you mean"), std::string::npos) << x;
+  const std::string rate = only(diagram(R"([{"id": "c", "type": "constant"}, {"id": "m", "type": "dc_motor", "params": {"Rate": 1}}])",
+                                        R"([{"from": "c.y", "to": "m.voltage"}])"));
+  EXPECT_EQ(rate.find("did you mean"), std::string::npos) << rate;
+  const std::string id = only(diagram(R"([{"id": "motor", "type": "constant"}, {"id": "g", "type": "gain"}])",
+                                      R"([{"from": "motr.y", "to": "g.u"}])"));
+  EXPECT_NE(id.find("no block 'motr' in the diagram (\"motr.y\"); similar: motor"), std::string::npos) << id;
+}
+
+// A name of a million characters among the known ones (a diagram parameter) costs no more than
+// its length: the misspelt reference is compared in rolling rows, and names whose length alone
+// rules them out are skipped (a full table was 1.6 GB here).
+TEST(Diagnostics, AHugeNameDoesNotMakeTheSuggestionExpensive) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "a limit on virtual memory does not work with the sanitizers' shadow memory";
+#else
+  const std::string dir = ::testing::TempDir();
+  const std::string file = dir + "/huge_name.json";
+  {
+    std::ofstream out(file);
+    out << R"({"blockflow": 1, "parameters": {")" << std::string(1000000, 'b') << R"(": 1}, "simulation": {"t_end": 1},
+      "blocks": [{"id": "c", "type": "constant", "params": {"value": "$)" << std::string(199, 'b') << R"("}},
+                 {"id": "s", "type": "scope"}], "connections": [{"from": "c", "to": "s"}]})";
+  }
+  std::string out;
+  EXPECT_EQ(run_shell("ulimit -v 600000; " + std::string(BLOCKFLOW_CLI) + " validate " + file + " 2>&1", &out), 2) << out;
+  EXPECT_NE(out.find("refers to diagram parameter '" + std::string(199, 'b') + "', which is not defined"), std::string::npos)
+      << out.substr(0, 300);
+  std::remove(file.c_str());
+#endif
+}
+
 TEST(Diagnostics, UnknownParameterListsTheKnownOnes) {
   EXPECT_EQ(only(diagram(R"([{"id": "g", "type": "saturation", "params": {"lower": -1, "uper": 2}},
                              {"id": "c", "type": "constant"}])",
                          R"([{"from": "c.y", "to": "g.u"}])")),
-            "error[param.unknown] /blocks/0/params/uper: block 'g' (saturation) has no parameter 'uper'; did you mean 'upper'?; known: "
+            "error[param.unknown] /blocks/0/params/uper: block 'g' (saturation) has no parameter 'uper' (did you mean 'upper'?); known: "
             "lower, upper (line 2)");
 }
 

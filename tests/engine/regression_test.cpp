@@ -358,12 +358,12 @@ TEST_F(RegressionCli, AFolderSkipsHiddenEntriesAndJsonFilesThatAreNotDiagrams) {
   EXPECT_EQ(run_cli("test " + dir_.string(), &out), 0) << out;
   EXPECT_NE(out.find("PASS " + diagram()), std::string::npos) << out;
   for (const char* f : {"package.json", "weights.json", "list.json"})
-    EXPECT_NE(out.find("SKIP " + (dir_ / f).string() + " (not a diagram: no top-level \"blockflow\" key)\n"), std::string::npos)
+    EXPECT_NE(out.find("SKIP " + (dir_ / f).string() + " (not a diagram: no top-level \"blockflow\", \"blocks\" or \"connections\" key)\n"), std::string::npos)
         << f << "\n" << out;
   EXPECT_EQ(out.find("settings.json"), std::string::npos) << out;
   EXPECT_EQ(out.find(".draft.json"), std::string::npos) << out;
   EXPECT_NE(out.find("blockflow test: 1 diagram, 1 passed, 0 failed; 3 JSON files skipped: not a diagram (no top-level "
-                     "\"blockflow\" key)\n"),
+                     "\"blockflow\", \"blocks\" or \"connections\" key)\n"),
             std::string::npos)
       << out;
   // -q prints no SKIP line, only the count
@@ -373,10 +373,15 @@ TEST_F(RegressionCli, AFolderSkipsHiddenEntriesAndJsonFilesThatAreNotDiagrams) {
   // Broken diagrams fail: one cut short after its "blockflow", one that is not JSON before it.
   std::ofstream(dir_ / "cut.json") << "{\"blockflow\": 1, \"simulation\": {\"t_end\": ";
   std::ofstream(dir_ / "typo.json") << "{\"name\": \"x\",, \"blockflow\": 1}";
+  // A diagram whose version key is misspelt is still a diagram (its "blocks", or a key starting
+  // with "block"), and fails with the loader's message rather than being skipped.
+  std::ofstream(dir_ / "misspelt.json") << "{\"Blockflow\": 1, \"simulation\": {\"t_end\": 1}, \"blocks\": [], \"connections\": []}";
   EXPECT_EQ(run_cli("test " + dir_.string(), &out), 1) << out;
   EXPECT_NE(out.find("FAIL " + (dir_ / "cut.json").string() + " (invalid diagram)\n  error[json.parse]"), std::string::npos) << out;
   EXPECT_NE(out.find("FAIL " + (dir_ / "typo.json").string() + " (invalid diagram)\n  error[json.parse]"), std::string::npos) << out;
-  EXPECT_NE(out.find("blockflow test: 3 diagrams, 1 passed, 2 failed; 3 JSON files skipped"), std::string::npos) << out;
+  EXPECT_NE(out.find("FAIL " + (dir_ / "misspelt.json").string() + " (invalid diagram)\n  error["), std::string::npos) << out;
+  EXPECT_NE(out.find("did you mean 'blockflow'?"), std::string::npos) << out;
+  EXPECT_NE(out.find("blockflow test: 4 diagrams, 1 passed, 3 failed; 3 JSON files skipped"), std::string::npos) << out;
   // A file given by name is a diagram, whatever it holds.
   EXPECT_EQ(run_cli("test " + (dir_ / "package.json").string(), &out), 1) << out;
   EXPECT_NE(out.find("error[diagram.version]"), std::string::npos) << out;
@@ -385,7 +390,7 @@ TEST_F(RegressionCli, AFolderSkipsHiddenEntriesAndJsonFilesThatAreNotDiagrams) {
   std::ofstream(dir_ / "only" / "package.json") << "{}";
   EXPECT_EQ(run_cli("test " + (dir_ / "only").string(), &out), 2) << out;
   EXPECT_NE(out.find("error[test.none] no diagram files (*.json) under " + (dir_ / "only").string() +
-                     "; 1 JSON file skipped: not a diagram (no top-level \"blockflow\" key)"),
+                     "; 1 JSON file skipped: not a diagram (no top-level \"blockflow\", \"blocks\" or \"connections\" key)"),
             std::string::npos)
       << out;
 }

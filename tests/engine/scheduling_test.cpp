@@ -73,6 +73,30 @@ TEST(Scheduling, AnUnrelatedRateDoesNotShiftHitTimes) {
   }
 }
 
+// The hits are those below t_end, exactly, also in long runs: with periods 3 and 3.0003 (the
+// base 1e-4 s, 6.4e7 ticks to t_end = 6381) the 3 s scope's last row is at 6378 and there is none
+// at t_end (an estimate of the last tick with 1e-9 of a tick to spare put one there); and
+// t_end = 0.30000000000000004 is after the hit at 0.3, so that hit has its row.
+TEST(Scheduling, TheLastHitIsTheLastBelowTEnd) {
+  const auto r = run_json(R"({"blockflow": 1, "simulation": {"t_end": 6381}, "blocks": [
+      {"id": "c", "type": "constant"},
+      {"id": "a", "type": "scope", "params": {"period": 3}},
+      {"id": "b", "type": "scope", "params": {"period": 3.0003}}],
+    "connections": [{"from": "c.y", "to": "a.u1"}, {"from": "c.y", "to": "b.u1"}]})");
+  const auto& a = r.recorder.trace("a");
+  ASSERT_EQ(a.t.size(), 2127u);  // 0, 3, ..., 6378 = 3 * 2126
+  EXPECT_EQ(a.t.back(), 6378.0);
+  const auto& b = r.recorder.trace("b");
+  ASSERT_EQ(b.t.size(), 2127u);  // 3.0003 * 2126 = 6378.6378 < 6381
+  EXPECT_EQ(b.t.back(), decimal(63786378, 4));
+  const auto late = run_json(R"({"blockflow": 1, "simulation": {"t_end": 0.30000000000000004}, "blocks": [
+      {"id": "c", "type": "constant"}, {"id": "s", "type": "scope", "params": {"period": 0.1}}],
+    "connections": [{"from": "c.y", "to": "s.u1"}]})");
+  const auto& s = late.recorder.trace("s");
+  ASSERT_EQ(s.t.size(), 4u);
+  EXPECT_EQ(s.t.back(), 0.3);
+}
+
 // Ticks of a decimal period land on the decimals, so a step exactly on a sample is seen at that
 // sample: period 0.15, step at 0.45 (3 * 0.15 would be 0.44999999999999996). And the 0.6 and 0.9
 // rates' common tick 0.3 puts the 0.9 s hits at 0.9, 1.8, 2.7 (not 3 * 0.3 = 0.8999999999999999).

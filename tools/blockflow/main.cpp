@@ -488,7 +488,7 @@ int cmd_blocks(const std::string& type, bool markdown, const std::vector<std::st
   }
   const bf::BlockTypeInfo* info = registry.find(type);
   if (!info) {
-    std::fprintf(stderr, "error[block.unknown_type] no block type '%s'%s; `blockflow blocks` lists them\n", type.c_str(),
+    std::fprintf(stderr, "error[block.unknown_type] no block type '%s'%s (`blockflow blocks` lists them)\n", type.c_str(),
                  registry.type_hint(type).c_str());
     return kExitInvalid;
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -73,8 +74,14 @@ JsonKind json_kind(const fs::path& file) {
       ++depth;
       return true;
     }
+    // A diagram's own keys: "blockflow", "blocks", "connections", or a misspelling of the first
+    // two ("Blockflow", "blockflw"): any top-level key that starts with "block" in any case. A
+    // diagram whose version key is misspelt is then tested, and fails with the loader's
+    // message, rather than being skipped.
     bool key(string_t& k) override {
-      found = depth == 1 && k == "blockflow";
+      std::string head = k.substr(0, 5);
+      for (char& c : head) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      found = depth == 1 && (head == "block" || k == "connections");
       return !found;  // found: stop reading
     }
     bool end_object() override {
@@ -296,14 +303,14 @@ int run_test_command(const TestOptions& options) {
   const std::string skipped_text =
       skipped.empty() ? ""
                       : std::to_string(skipped.size()) + " JSON file" + (skipped.size() == 1 ? "" : "s") +
-                            " skipped: not a diagram (no top-level \"blockflow\" key)";
+                            " skipped: not a diagram (no top-level \"blockflow\", \"blocks\" or \"connections\" key)";
   if (files.empty()) {
     std::fprintf(stderr, "error[test.none] no diagram files (*.json) under %s%s\n", paths[0].c_str(),
                  skipped.empty() ? "" : ("; " + skipped_text).c_str());
     return 2;
   }
   if (!options.quiet)
-    for (const auto& f : skipped) std::printf("SKIP %s (not a diagram: no top-level \"blockflow\" key)\n", f.string().c_str());
+    for (const auto& f : skipped) std::printf("SKIP %s (not a diagram: no top-level \"blockflow\", \"blocks\" or \"connections\" key)\n", f.string().c_str());
   std::vector<Outcome> outcomes(files.size());
   std::atomic<std::size_t> next{0};
   auto worker = [&] {

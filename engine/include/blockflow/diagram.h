@@ -45,6 +45,7 @@ class Diagram {
   // The time of base tick k. When every period and offset is a short decimal (0.15, 0.3, 1e-3)
   // the base is an exact fraction num / den and this is the double nearest k num / den (3 ticks
   // of 0.15 are 0.45, where 3 * 0.15 is 0.44999999999999996); otherwise k * base_period().
+  bool exact_ticks() const { return tick_den_ > 0; }  // tick_time is the decimal itself
   double tick_time(long long k) const {
     if (tick_den_ > 0 && k <= kExactTicks / tick_num_)
       return static_cast<double>(k * tick_num_) / static_cast<double>(tick_den_);
