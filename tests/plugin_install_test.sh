@@ -63,45 +63,40 @@ END { if (rows != 20) { printf "expected 20 rows (t = 0, 0.1, ..., 1.9), got %d\
 # ```sh block in order (one shell, so `cd` carries over); the last one is expected to fail with
 # the error block the guide shows, and the run must write the CSV the guide shows.
 doc="$src/docs/plugins.md"
-mkdir "$work/guide"
-awk -v dir="$work" '/^### 1\./ { on = 1 } /^## Where blockflow looks/ { on = 0 }
-  on && /^```sh$/ { inb = 1; n++; next } inb && /^```$/ { inb = 0; next }
-  inb { print > (dir "/block" n ".sh") }
-  END { print n > (dir "/blocks") }' "$doc"
-n=$(cat "$work/blocks")
-[ "$n" -ge 4 ] || fail "docs/plugins.md: expected at least 4 sh blocks in steps 1-4, found $n"
-: >"$work/guide.sh"
-i=1
-while [ "$i" -lt "$n" ]; do cat "$work/block$i.sh" >>"$work/guide.sh"; i=$((i + 1)); done
-echo "sh '$work/block$n.sh' >'$work/last.out' 2>&1 && exit 1; true" >>"$work/guide.sh"
-(cd "$work/guide" && PATH="$prefix/bin:$PATH" sh -e "$work/guide.sh") >"$work/guide.log" 2>&1 ||
-  { cat "$work/guide.log"; fail "docs/plugins.md steps 1-4 do not run as written"; }
+# run_guide NAME START END MIN: the ```sh blocks of docs/plugins.md from the line matching START
+# to the next matching END, in order, in one shell in the empty folder $work/NAME/run (so `cd`
+# carries over), with the installed blockflow first on PATH; the last block must fail, its
+# output in $work/NAME.out. At least MIN blocks.
+run_guide() {
+  name=$1 dir="$work/$1"
+  mkdir -p "$dir/run"
+  awk -v dir="$dir" -v start="$2" -v end="$3" '$0 ~ start { on = 1; next } on && $0 ~ end { on = 0 }
+    on && /^```sh$/ { inb = 1; n++; next } inb && /^```$/ { inb = 0; next }
+    inb { print > (dir "/block" n ".sh") }
+    END { print n + 0 > (dir "/blocks") }' "$doc"
+  n=$(cat "$dir/blocks")
+  [ "$n" -ge "$4" ] || fail "docs/plugins.md: expected at least $4 sh blocks in $name, found $n"
+  : >"$dir.sh"
+  i=1
+  while [ "$i" -lt "$n" ]; do cat "$dir/block$i.sh" >>"$dir.sh"; i=$((i + 1)); done
+  echo "sh '$dir/block$n.sh' >'$dir.out' 2>&1 && exit 1; true" >>"$dir.sh"
+  (cd "$dir/run" && PATH="$prefix/bin:$PATH" sh -e "$dir.sh") >"$dir.log" 2>&1 ||
+    { cat "$dir.log"; fail "docs/plugins.md: $name does not run as written"; }
+}
+run_guide guide '^### 1\\.' '^## Where blockflow looks' 4
 # the documented outputs: the ``` block that starts with "t,u,y" and the one with "error[param.value]"
 awk '/^```$/ { if (inb) { inb = 0; exit } } inb { print } /^t,u,y$/ && prev == "```" { inb = 1; print } { prev = $0 }' "$doc" >"$work/doc.csv"
 [ -s "$work/doc.csv" ] || fail "docs/plugins.md: no CSV block starting with t,u,y"
-cmp -s "$work/doc.csv" "$work/guide/myblocks/out/dz/log.csv" ||
-  { diff "$work/doc.csv" "$work/guide/myblocks/out/dz/log.csv"; fail "docs/plugins.md: the CSV differs from the run's"; }
+cmp -s "$work/doc.csv" "$work/guide/run/myblocks/out/dz/log.csv" ||
+  { diff "$work/doc.csv" "$work/guide/run/myblocks/out/dz/log.csv"; fail "docs/plugins.md: the CSV differs from the run's"; }
 awk '/^```$/ { if (inb) { inb = 0; exit } } inb { print } /^error\[param.value\]/ && prev == "```" { inb = 1; print } { prev = $0 }' "$doc" >"$work/doc.err"
 [ -s "$work/doc.err" ] || fail "docs/plugins.md: no error block"
-cmp -s "$work/doc.err" "$work/last.out" || { diff "$work/doc.err" "$work/last.out"; fail "docs/plugins.md: the error output differs"; }
+cmp -s "$work/doc.err" "$work/guide.out" || { diff "$work/doc.err" "$work/guide.out"; fail "docs/plugins.md: the error output differs"; }
 
 # docs/plugins.md, "Second example: blocks with state", word for word in another empty folder:
 # its sh blocks in order, the last expected to fail with the two errors the guide shows; the run
 # must write the CSV the guide shows (the discrete low-pass exact, the rk4 lag to its digits).
-mkdir "$work/second"
-awk -v dir="$work/second" '/^## Second example/ { on = 1; next } on && /^## / { on = 0 }
-  on && /^```sh$/ { inb = 1; n++; next } inb && /^```$/ { inb = 0; next }
-  inb { print > (dir "/block" n ".sh") }
-  END { print n > (dir "/blocks") }' "$doc"
-n=$(cat "$work/second/blocks")
-[ "$n" -ge 3 ] || fail "docs/plugins.md: expected at least 3 sh blocks in the second example, found $n"
-: >"$work/second.sh"
-i=1
-while [ "$i" -lt "$n" ]; do cat "$work/second/block$i.sh" >>"$work/second.sh"; i=$((i + 1)); done
-echo "sh '$work/second/block$n.sh' >'$work/second.out' 2>&1 && exit 1; true" >>"$work/second.sh"
-mkdir "$work/second/run"
-(cd "$work/second/run" && PATH="$prefix/bin:$PATH" sh -e "$work/second.sh") >"$work/second.log" 2>&1 ||
-  { cat "$work/second.log"; fail "docs/plugins.md: the second example does not run as written"; }
+run_guide second '^## Second example' '^## ' 3
 csv2=$(find "$work/second/run" -path '*/out/filters/log.csv' | head -n 1)
 [ -n "$csv2" ] || { cat "$work/second.log"; fail "docs/plugins.md: the second example wrote no out/filters/log.csv"; }
 awk '/^```$/ { if (inb) { inb = 0; exit } } inb { print } /^t,lp\[0\]/ && prev == "```" { inb = 1; print } { prev = $0 }' "$doc" >"$work/second.csv"
