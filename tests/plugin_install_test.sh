@@ -63,6 +63,7 @@ END { if (rows != 20) { printf "expected 20 rows (t = 0, 0.1, ..., 1.9), got %d\
 # ```sh block in order (one shell, so `cd` carries over); the last one is expected to fail with
 # the error block the guide shows, and the run must write the CSV the guide shows.
 doc="$src/docs/plugins.md"
+cache_value() { sed -n "s/^$1:[A-Z]*=//p" "$build/CMakeCache.txt"; }
 # run_guide NAME START END MIN: the ```sh blocks of docs/plugins.md from the line matching START
 # to the next matching END, in order, in one shell in the empty folder $work/NAME/run (so `cd`
 # carries over), with the installed blockflow first on PATH; the last block must fail, its
@@ -80,7 +81,10 @@ run_guide() {
   i=1
   while [ "$i" -lt "$n" ]; do cat "$dir/block$i.sh" >>"$dir.sh"; i=$((i + 1)); done
   echo "sh '$dir/block$n.sh' >'$dir.out' 2>&1 && exit 1; true" >>"$dir.sh"
-  (cd "$dir/run" && PATH="$prefix/bin:$PATH" sh -e "$dir.sh") >"$dir.log" 2>&1 ||
+  # CXXFLAGS: the plugins are compiled as blockflow was (empty in Release). A plugin that frees
+  # an Eigen vector the engine allocated must agree with it on Eigen's allocator, which the
+  # sanitizers change (plugins.md, "Entry point, compatibility, loading").
+  (cd "$dir/run" && CXXFLAGS="$(cache_value CMAKE_CXX_FLAGS)" PATH="$prefix/bin:$PATH" sh -e "$dir.sh") >"$dir.log" 2>&1 ||
     { cat "$dir.log"; fail "docs/plugins.md: $name does not run as written"; }
 }
 run_guide guide '^### 1\\.' '^## Where blockflow looks' 4
@@ -116,7 +120,6 @@ awk -v dir="$work/embed" '/^## Embedding the engine/ { on = 1 } on && /^```cpp$/
 [ -s "$work/embed/embed.cpp" ] && [ -s "$work/embed/CMakeLists.txt" ] || fail "docs/plugins.md: no embed.cpp or CMakeLists.txt block"
 # A program links libblockflow itself, so it takes the flags blockflow was built with (the
 # sanitizer build's -fsanitize: its runtime must come first in a program, not in a library).
-cache_value() { sed -n "s/^$1:[A-Z]*=//p" "$build/CMakeCache.txt"; }
 "$cmake" -S "$work/embed" -B "$work/embed/build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$prefix" \
   -DCMAKE_CXX_FLAGS="$(cache_value CMAKE_CXX_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="$(cache_value CMAKE_EXE_LINKER_FLAGS)" \
   >"$work/embed.log" 2>&1 && "$cmake" --build "$work/embed/build" >>"$work/embed.log" 2>&1 ||

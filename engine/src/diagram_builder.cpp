@@ -107,6 +107,13 @@ DecimalTick decimal_tick(const std::vector<double>& times, long long max_ticks) 
 
 void DiagramBuilder::add_block(std::string id, std::unique_ptr<Block> block, std::string pointer) {
   if (block && block->id().empty()) block->set_identity(id, block->type().empty() ? "cpp" : block->type());
+  // A block made by Registry::create carries its BlockConfig's id, which the Diagram, its
+  // messages and its recorders use; connections use this one. Two names for one block would
+  // split them (find_block finding neither, two scopes both recorded as the config's id).
+  if (block && block->id() != id)
+    diags_.add("builder.id_mismatch", pointer,
+               "block '" + block->id() + "' (" + block->type() + ") was added as '" + id +
+                   "'; add it under the id it was made with (its BlockConfig's id)");
   entries_.push_back({std::move(id), std::move(block), std::move(pointer)});
 }
 

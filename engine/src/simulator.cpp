@@ -161,7 +161,12 @@ Simulator::Simulator(const Diagram& diagram, SimulationSettings settings)
 
 Simulator::~Simulator() = default;
 
-void Simulator::add_observer(Observer* observer) { observers_.push_back(observer); }
+// An observer added after the run began starts then: on_start now, the rows from the next
+// recorded step on (a recorder that never had on_start would index tables it never made).
+void Simulator::add_observer(Observer* observer) {
+  observers_.push_back(observer);
+  if (initialized_) observer->on_start(diagram_);
+}
 
 // Which blocks a solver stage and a major step between hits must compute (simulator.h). Both
 // walk the connections backwards from the blocks whose inputs are read then.

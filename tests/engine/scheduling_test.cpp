@@ -3,7 +3,10 @@
 
 #include <cmath>
 
+#include <nlohmann/json.hpp>
+
 #include "blockflow/diagram_builder.h"
+#include "blockflow/registry.h"
 #include "blockflow/simulator.h"
 #include "engine/test_blocks.h"
 #include "support/test_util.h"
@@ -49,6 +52,48 @@ TEST(Scheduling, HitTimesDoNotDrift) {
   EXPECT_GT(std::fabs(summed - 500.0), 1e-10);  // what float addition would have done
   for (int k = 0; k < 50000; ++k) ASSERT_EQ(tr.t[k], decimal(k, 2)) << k;  // the decimal k / 100 itself
   EXPECT_EQ(tr.rows.back()[0], decimal(49999, 2));
+}
+
+// An observer added half-way starts then: on_start when added, then the rows of the hits after
+// 0.5 s (0.51 ... 0.99: 49 of them). It used to get rows without on_start, and a recorder
+// indexed tables it never made (a crash).
+TEST(Scheduling, AnObserverAddedHalfWayStartsThen) {
+  DiagramBuilder b;
+  b.add_block("clock", std::make_unique<Time>(SampleTime::discrete(0.01)));
+  b.add_block("probe", std::make_unique<Probe>(SampleTime::discrete(0.01)));
+  b.connect("clock.y", "probe.u");
+  auto d = b.build();
+  Simulator sim(*d, settings(1.0));
+  MemoryRecorder early;
+  sim.add_observer(&early);
+  sim.advance_to(0.5);
+  MemoryRecorder late;
+  sim.add_observer(&late);
+  sim.advance_to(1.0);
+  ASSERT_EQ(early.trace("probe").t.size(), 100u);
+  const auto& tr = late.trace("probe");
+  ASSERT_EQ(tr.t.size(), 49u);
+  EXPECT_EQ(tr.t.front(), decimal(51, 2));
+  EXPECT_EQ(tr.rows.front()[0], decimal(51, 2));
+}
+
+// A block made with one id (its BlockConfig's) and added under another is refused: the
+// connections would use one name and the Diagram, its messages and recorders the other.
+TEST(Scheduling, ABlockAddedUnderAnotherIdThanItsOwnIsRefused) {
+  Diagnostics diags;
+  BlockConfig config;
+  config.id = "made_as";
+  auto block = builtin_registry().create("constant", config, nlohmann::json::object(), "", diags);
+  ASSERT_TRUE(block) << diags.size();
+  DiagramBuilder b;
+  b.add_block("added_as", std::move(block));
+  try {
+    b.build();
+    FAIL() << "built";
+  } catch (const DiagramError& e) {
+    EXPECT_TRUE(e.has("builder.id_mismatch")) << e.what();
+    EXPECT_NE(std::string(e.what()).find("block 'made_as' (constant) was added as 'added_as'"), std::string::npos) << e.what();
+  }
 }
 
 // A rate elsewhere in the diagram does not move a block's hits. Periods 0.5 and 0.3 have the

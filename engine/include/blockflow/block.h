@@ -81,7 +81,7 @@ class BlockContext {
   ConstVector in(int port) const { return ConstVector(signals_ + input(port)[0], input(port)[1]); }
   double in_scalar(int port, int element = 0) const { return signals_[input(port)[0] + element]; }
   int in_width(int port) const { return input(port)[1]; }
-  // Writable in output() only.
+  // Writable in output() and initial_outputs() only.
   Vector out(int port) const { return Vector(signals_ + output(port)[0], output(port)[1]); }
   double& out_scalar(int port, int element = 0) const { return signals_[output(port)[0] + element]; }
   int out_width(int port) const { return output(port)[1]; }

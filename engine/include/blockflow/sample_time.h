@@ -5,7 +5,9 @@
 //                 accepted solver step)
 //   discrete    - outputs and update() only at hits t = offset + n*period, held in between
 //   inherited   - resolved by the builder from the blocks that drive the inputs: all constant
-//                 -> constant, all the same discrete rate -> that rate, otherwise continuous
+//                 -> constant, all the same discrete rate -> that rate, any continuous ->
+//                 continuous, otherwise (several rates, or fixed in minor step) fixed in minor
+//                 step
 //   constant    - output computed once, before t = 0
 //   fixed_in_minor_step - outputs and update() at every major step, held during the solver's
 //                 stages (Simulink's "fixed in minor step"): piecewise-constant sources such as

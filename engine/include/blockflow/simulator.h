@@ -9,7 +9,8 @@
 //     major_step()
 //   advance_to(t_stop):                            t_stop <= t_end
 //     while t < t_stop:
-//       t_next = min(next discrete hit, t_stop, t + max_step)    hits counted in integer ticks
+//       t_next = min(next discrete hit, next time event, t_stop)  hits counted in integer ticks
+//         (the solver takes steps of at most max_step to it)
 //       integrate x from t towards t_next with the discrete outputs held
 //         (the solver calls derivatives(): outputs of continuous blocks, then their xdot)
 //       t = time the solver reached (exactly t_next when it lands there)
@@ -53,7 +54,9 @@ class Simulator {
   Simulator(const Diagram& diagram, SimulationSettings settings);
   ~Simulator();
 
-  void add_observer(Observer* observer);  // not owned; must outlive the run
+  // Not owned; must outlive the run. One added after the run began (after initialize() or an
+  // advance_to) gets on_start then and the rows of the steps after it.
+  void add_observer(Observer* observer);
   void initialize();                      // idempotent; advance_to calls it
   void advance_to(double t_stop);         // throws RunError
   void run() { advance_to(settings_.t_end); }
