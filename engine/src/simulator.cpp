@@ -359,25 +359,36 @@ void Simulator::major_step() {
   ++major_steps_;
 }
 
-std::vector<std::pair<std::string, double>> Simulator::metrics() const {
+std::vector<std::pair<std::string, double>> Simulator::metrics(std::optional<RunError>* failure) const {
   std::vector<std::pair<std::string, double>> out;
   std::vector<Block::Metric> m;
+  bool failed = false;
   for (int b = 0; b < diagram_.num_blocks(); ++b) {
     m.clear();
     const BlockLayout& L = diagram_.layout(b);
-    // report_metrics only reads; BlockContext carries a writable signal pointer for output().
-    current_block_ = &diagram_.block(b);
-    current_call_ = "report_metrics";
+    const Block& blk = diagram_.block(b);
     try {
-      diagram_.block(b).report_metrics(
-          BlockContext(context_.t, const_cast<double*>(context_.signals.data()), L, context_.x.data(), context_.xd.data(),
-                       const_cast<double*>(context_.work.data())),
-          m);
+      // report_metrics only reads; BlockContext carries a writable signal pointer for output().
+      blk.report_metrics(BlockContext(context_.t, const_cast<double*>(context_.signals.data()), L, context_.x.data(),
+                                      context_.xd.data(), const_cast<double*>(context_.work.data())),
+                         m);
     } catch (...) {
-      rethrow_as_run_error();
+      // After the run, not during it: the rows and the other blocks' metrics stand.
+      std::string why = "it threw an exception that is not a std::exception";
+      try {
+        throw;
+      } catch (const std::exception& e) {
+        why = e.what();
+      } catch (...) {
+      }
+      RunError e("run.metrics", "block '" + blk.id() + "' (" + blk.type() + ") failed in report_metrics() at t = " +
+                                    time_text(context_.t) + " s: " + why + "; its metrics are not reported");
+      if (!failure) throw e;
+      if (!failed) failure->emplace(e);
+      failed = true;
+      continue;
     }
-    current_block_ = nullptr;
-    for (const auto& x : m) out.emplace_back(x.name.empty() ? diagram_.block(b).id() : diagram_.block(b).id() + "." + x.name, x.value);
+    for (const auto& x : m) out.emplace_back(x.name.empty() ? blk.id() : blk.id() + "." + x.name, x.value);
   }
   return out;
 }

@@ -5,6 +5,8 @@
 // std::exception.
 #include <gtest/gtest.h>
 
+#include <optional>
+
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -144,7 +146,7 @@ TEST(BlockFailure, CreepingTimeEventsStallTheRunNamingTheBlock) {
   EXPECT_EQ(f.rows, 6u);
 }
 
-TEST(BlockFailure, InReportMetricsItIsRunBlock) {
+TEST(BlockFailure, InReportMetricsItIsRunMetrics) {
   const Registry& registry = faulty_registry();
   const auto d = build_diagram(parse_diagram(diagram("report_metrics", true), "faulty.json"), registry);
   SimulationSettings s;
@@ -155,9 +157,16 @@ TEST(BlockFailure, InReportMetricsItIsRunBlock) {
     (void)sim.metrics();
     FAIL() << "no error";
   } catch (const RunError& e) {
-    EXPECT_EQ(e.id(), "run.block");
-    EXPECT_NE(std::string(e.what()).find("failed in report_metrics()"), std::string::npos) << e.what();
+    EXPECT_EQ(e.id(), "run.metrics");
+    EXPECT_NE(std::string(e.what()).find("block 'bad' (faulty) failed in report_metrics() at t = 1 s: "), std::string::npos)
+        << e.what();
+    EXPECT_EQ(std::string(e.what()).find("the run stops here"), std::string::npos) << e.what();  // it had ended
   }
+  // Asked to, it leaves that block out and reports the rest (here: no other block has metrics).
+  std::optional<RunError> failure;
+  EXPECT_TRUE(sim.metrics(&failure).empty());
+  ASSERT_TRUE(failure.has_value());
+  EXPECT_EQ(failure->id(), "run.metrics");
 }
 
 // A block whose code reads a parameter with another accessor than its schema's type gets a
@@ -284,7 +293,7 @@ TEST_F(BlockFailureCli, TheCommandLineExitsTwoOrThreeAndKeepsTheRows) {
   EXPECT_EQ(run_cli("sweep " + write("report_metrics") + " --json --values bad.from=0", &out), 3) << out;
   const auto sweep = nlohmann::json::parse(out.substr(out.find('{')));
   EXPECT_FALSE(sweep["runs"][0]["completed"].get<bool>()) << out;
-  EXPECT_NE(sweep["runs"][0]["error"].get<std::string>().find("error[run.block]"), std::string::npos) << out;
+  EXPECT_NE(sweep["runs"][0]["error"].get<std::string>().find("error[run.metrics]"), std::string::npos) << out;
 }
 
 }  // namespace

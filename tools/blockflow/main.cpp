@@ -324,13 +324,14 @@ int cmd_run(const Common& c, const std::string& out_opt, bool quiet, bool no_plo
       {"wall_s", wall_s},
       {"metrics", nlohmann::json::object()},
   };
-  try {
-    for (const auto& [name, value] : sim->metrics())
-      summary["metrics"][name] = std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
-  } catch (const bf::RunError& e) {  // a block's report_metrics() threw
-    if (error.empty()) error = e.format();
+  // A block whose report_metrics() throws loses its own metrics, not the others' nor the run's
+  // completion; the run still exits 3 with the error.
+  std::optional<bf::RunError> metrics_failure;
+  for (const auto& [name, value] : sim->metrics(&metrics_failure))
+    summary["metrics"][name] = std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
+  if (metrics_failure) {
+    if (error.empty()) error = metrics_failure->format();
     code = kExitRun;
-    summary["completed"] = false;
   }
   nlohmann::json scopes = nlohmann::json::object();
   for (const auto& r : diagram->recorders()) scopes[r.id] = r.id + ".csv";

@@ -37,6 +37,7 @@
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -72,7 +73,9 @@ class Simulator {
   bool stopped() const { return stopped_; }
   // Every block's report_metrics() on the current Context, keyed "<block id>" or
   // "<block id>.<name>", in block order.
-  std::vector<std::pair<std::string, double>> metrics() const;
+  // With `failure`: a block whose report_metrics() throws is left out, the others' metrics are
+  // returned, and *failure holds the first such error (run.metrics); without it, that throws.
+  std::vector<std::pair<std::string, double>> metrics(std::optional<RunError>* failure = nullptr) const;
   // Called with the current time every 4096 major steps (for a progress display).
   void set_progress_callback(std::function<void(double)> cb) { progress_ = std::move(cb); }
   // How many times discrete rate r has hit so far.
