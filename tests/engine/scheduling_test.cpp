@@ -22,6 +22,15 @@ SimulationSettings settings(double t_end, const char* solver = "rk4", double max
   return s;
 }
 
+// A clock read by a probe, both at one period: the probe records the time of each hit.
+std::unique_ptr<Diagram> clock_into_probe(double period) {
+  DiagramBuilder b;
+  b.add_block("clock", std::make_unique<Time>(SampleTime::discrete(period)));
+  b.add_block("probe", std::make_unique<Probe>(SampleTime::discrete(period)));
+  b.connect("clock.y", "probe.u");
+  return b.build();
+}
+
 // Hits lie in [0, t_end): a 0.01 s block hits exactly 50 000 times in 500 s.
 TEST(Scheduling, DiscreteHitCountIsExactOver500Seconds) {
   DiagramBuilder b;
@@ -36,11 +45,7 @@ TEST(Scheduling, DiscreteHitCountIsExactOver500Seconds) {
 
 // Adding 0.01 fifty thousand times drifts; counting ticks does not.
 TEST(Scheduling, HitTimesDoNotDrift) {
-  DiagramBuilder b;
-  b.add_block("clock", std::make_unique<Time>(SampleTime::discrete(0.01)));
-  b.add_block("probe", std::make_unique<Probe>(SampleTime::discrete(0.01)));
-  b.connect("clock.y", "probe.u");
-  auto d = b.build();
+  auto d = clock_into_probe(0.01);
   Simulator sim(*d, settings(500.0));
   MemoryRecorder rec;
   sim.add_observer(&rec);
@@ -58,11 +63,7 @@ TEST(Scheduling, HitTimesDoNotDrift) {
 // 0.5 s (0.51 ... 0.99: 49 of them). It used to get rows without on_start, and a recorder
 // indexed tables it never made (a crash).
 TEST(Scheduling, AnObserverAddedHalfWayStartsThen) {
-  DiagramBuilder b;
-  b.add_block("clock", std::make_unique<Time>(SampleTime::discrete(0.01)));
-  b.add_block("probe", std::make_unique<Probe>(SampleTime::discrete(0.01)));
-  b.connect("clock.y", "probe.u");
-  auto d = b.build();
+  auto d = clock_into_probe(0.01);
   Simulator sim(*d, settings(1.0));
   MemoryRecorder early;
   sim.add_observer(&early);
