@@ -65,6 +65,7 @@ std::string Constraint::describe() const {
   } else if (max) {
     s = std::string(max_exclusive ? "< " : "<= ") + num(*max);
   }
+  if (max_elements) s += (s.empty() ? "" : "; ") + std::string("at most ") + std::to_string(*max_elements) + " elements";
   return s;
 }
 

@@ -155,6 +155,15 @@ TEST_F(Cli, ValidateBlocksAndGraph) {
   std::string out;
   EXPECT_EQ(run_cli("validate " + d, &out), 0);
   EXPECT_NE(out.find("hold_demo: valid: 3 blocks, 2 connections"), std::string::npos) << out;
+  // Two rates of one period are told apart by their offsets.
+  const auto two = write("two.json", R"({"blockflow": 1, "name": "two", "simulation": {"t_end": 1}, "blocks": [
+      {"id": "c", "type": "constant"},
+      {"id": "a", "type": "zero_order_hold", "params": {"period": 0.5}},
+      {"id": "b", "type": "zero_order_hold", "params": {"period": 0.5, "offset": 0.25}},
+      {"id": "s", "type": "scope", "params": {"inputs": 2}}],
+    "connections": [{"from": "c", "to": "a"}, {"from": "c", "to": "b"}, {"from": "a", "to": "s.u1"}, {"from": "b", "to": "s.u2"}]})");
+  EXPECT_EQ(run_cli("validate " + two, &out), 0) << out;
+  EXPECT_NE(out.find("discrete rates: 0.5 s, 0.5 s (offset 0.25 s)"), std::string::npos) << out;
   EXPECT_EQ(run_cli("blocks", &out), 0);
   for (const char* type : {"constant", "step", "sine", "clock", "gain", "sum", "product", "saturation", "unit_delay",
                            "zero_order_hold", "integrator", "state_space", "mux", "demux", "scope"})
@@ -163,6 +172,9 @@ TEST_F(Cli, ValidateBlocksAndGraph) {
   EXPECT_NE(out.find("period"), std::string::npos);
   EXPECT_NE(out.find("unit s"), std::string::npos) << out;
   EXPECT_EQ(run_cli("blocks nosuch", &out), 2);
+  // A vector parameter's element limit is shown with its other constraints.
+  EXPECT_EQ(run_cli("blocks dc_motor", &out), 0);
+  EXPECT_NE(out.find("at most 3 elements"), std::string::npos) << out;
   EXPECT_EQ(run_cli("blocks dc_moter 2>&1", &out), 2);
   EXPECT_NE(out.find("no block type 'dc_moter'; did you mean 'dc_motor'? (`blockflow blocks` lists them)"), std::string::npos) << out;
   EXPECT_EQ(run_cli("graph " + d, &out), 0);

@@ -396,7 +396,9 @@ int cmd_validate(const Common& c) {
     auto diagram = load_and_build(c, blocks, spec);
     bf::Simulator sim(*diagram, spec.simulation);  // checks the simulation settings too
     std::string rates;
-    for (const auto& r : diagram->rates()) rates += (rates.empty() ? "" : ", ") + seconds_text(r.period) + " s";
+    for (const auto& r : diagram->rates())
+      rates += (rates.empty() ? "" : ", ") + seconds_text(r.period) + " s" +
+               (r.offset != 0.0 ? " (offset " + seconds_text(r.offset) + " s)" : "");
     std::printf("%s: valid: %d blocks, %zu connections, %d continuous states, discrete rates: %s\n", spec.name.c_str(),
                 diagram->num_blocks(), diagram->connections().size(), diagram->continuous_state_size(),
                 rates.empty() ? "none" : rates.c_str());
