@@ -174,7 +174,8 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
   }
 
   // ---- connections ----
-  std::set<std::string> partly_wired;  // blocks with a skipped connection: no "unconnected" claims
+  // Blocks with a skipped connection, here or in the loader (miswired_): no "unconnected" claims.
+  std::set<std::string> partly_wired = miswired_;
   // source[b][i] = (block, port) driving input i of block b, or (-1, -1)
   std::vector<std::vector<std::pair<int, int>>> source(nb);
   std::vector<std::vector<std::string>> source_pointer(nb);
@@ -261,7 +262,7 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
   }
   for (int b = 0; b < nb; ++b)
     for (int i = 0; i < blocks[b]->num_inputs(); ++i)
-      if (source[b][i].first < 0 && !partly_wired.count(blocks[b]->id()) && !miswired_.count(blocks[b]->id()))
+      if (source[b][i].first < 0 && !partly_wired.count(blocks[b]->id()))
         diags.add("connect.unconnected", block_ptr(b),
                   "input " + blocks[b]->id() + "." + blocks[b]->input(i).name + " of " + who(b) +
                       " is not connected; every input needs a source (use a constant block for a fixed value)");

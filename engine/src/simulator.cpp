@@ -362,7 +362,6 @@ void Simulator::major_step() {
 std::vector<std::pair<std::string, double>> Simulator::metrics(std::optional<RunError>* failure) const {
   std::vector<std::pair<std::string, double>> out;
   std::vector<Block::Metric> m;
-  bool failed = false;
   for (int b = 0; b < diagram_.num_blocks(); ++b) {
     m.clear();
     const BlockLayout& L = diagram_.layout(b);
@@ -384,8 +383,7 @@ std::vector<std::pair<std::string, double>> Simulator::metrics(std::optional<Run
       RunError e("run.metrics", "block '" + blk.id() + "' (" + blk.type() + ") failed in report_metrics() at t = " +
                                     time_text(context_.t) + " s: " + why + "; its metrics are not reported");
       if (!failure) throw e;
-      if (!failed) failure->emplace(e);
-      failed = true;
+      if (!failure->has_value()) failure->emplace(e);  // the first one
       continue;
     }
     for (const auto& x : m) out.emplace_back(x.name.empty() ? blk.id() : blk.id() + "." + x.name, x.value);
