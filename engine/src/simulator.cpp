@@ -14,10 +14,12 @@ namespace blockflow {
 
 namespace {
 constexpr std::uint64_t kExponentBits = 0x7ff0000000000000ULL;  // all ones: inf or NaN
+constexpr std::uint64_t kExponentOne = 0x0010000000000000ULL;   // + 1 carries into the sign bit only then
 
 // Whether v[begin, end) holds a NaN or an infinity: one pass without branches, on the integer
 // units (a floating-point test, v · 0 summed, measured slower: the plant's arithmetic keeps the
-// floating-point units busy, the integer ones idle).
+// floating-point units busy, the integer ones idle). The exponent field plus one reaches the
+// top bit only when the field is all ones; and, add and or of 64-bit lanes vectorise.
 bool any_nonfinite(const double* v, long long begin, long long end) {
   std::uint64_t bad = 0;
   for (long long i = begin; i < end; ++i) {
@@ -26,6 +28,32 @@ bool any_nonfinite(const double* v, long long begin, long long end) {
     bad |= static_cast<std::uint64_t>((bits & kExponentBits) == kExponentBits);
   }
   return bad != 0;
+}
+
+// The same over a list of [begin, end) ranges.
+bool any_nonfinite(const double* v, const std::vector<std::pair<int, int>>& ranges) {
+  std::uint64_t bad = 0;
+  for (const auto& [begin, end] : ranges)
+    for (int i = begin; i < end; ++i) {
+      std::uint64_t bits;
+      std::memcpy(&bits, v + i, sizeof bits);
+      bad |= (bits & kExponentBits) + kExponentOne;
+    }
+  return (bad >> 63) != 0;
+}
+
+// The outputs of `calls` as few ranges as they make: sorted, touching ones joined.
+std::vector<std::pair<int, int>> output_ranges(const std::vector<std::pair<int, int>>& each) {
+  std::vector<std::pair<int, int>> sorted;
+  for (const auto& r : each)
+    if (r.second > r.first) sorted.push_back(r);
+  std::sort(sorted.begin(), sorted.end());
+  std::vector<std::pair<int, int>> out;
+  for (const auto& r : sorted) {
+    if (!out.empty() && r.first <= out.back().second) out.back().second = std::max(out.back().second, r.second);
+    else out.push_back(r);
+  }
+  return out;
 }
 
 std::string time_text(double t) {
@@ -127,6 +155,12 @@ Simulator::Simulator(const Diagram& diagram, SimulationSettings settings)
   }
   for (int b : stateful_blocks_) stateful_calls_.push_back(calls_[b]);
   plan_skipped_work();
+  {
+    std::vector<std::pair<int, int>> tick;
+    for (std::size_t i = 0; i < order_calls_.size(); ++i)
+      if (order_rates_[i] != kRateConstant) tick.emplace_back(order_calls_[i].outputs_begin, order_calls_[i].outputs_end);
+    tick_ranges_ = output_ranges(tick);
+  }
   rate_hit_.assign(diagram_.rates().size(), 0);
   hits_.assign(diagram_.rates().size(), 0);
   // Where each recorder's values are, input by input and element by element, in one flat list.
@@ -254,6 +288,14 @@ void Simulator::output_checked(const Call& c) {
   if (any_nonfinite(signals, c.outputs_begin, c.outputs_end)) report_nonfinite(c);
 }
 
+// The first of `calls` (in sorted order, so upstream of what its value reached) with a NaN or
+// infinity among its outputs is named; nothing happens when there is none.
+void Simulator::report_first_nonfinite(const std::vector<Call>& calls) const {
+  const double* signals = context_.signals.data();
+  for (const Call& c : calls)
+    if (any_nonfinite(signals, c.outputs_begin, c.outputs_end)) report_nonfinite(c);
+}
+
 void Simulator::report_nonfinite(const Call& c) const {
   const double* s = context_.signals.data();
   const int* port = c.packed + BlockLayout::kPackedPorts + 2 * c.packed[BlockLayout::kPackedInputs];
@@ -323,10 +365,9 @@ void Simulator::major_step() {
   const double* const x = context_.x.data();
   double* const xd = context_.xd.data();
   double* const work = context_.work.data();
-  const auto output = [&](const Call& c) {  // 1. output, 2. no NaN or Inf goes further
+  const auto output = [&](const Call& c) {  // 1. output
     current_block_ = c.block;
     c.block->output(BlockContext(t, signals, c.packed, x, xd, work));
-    if (any_nonfinite(signals, c.outputs_begin, c.outputs_end)) report_nonfinite(c);
   };
   const auto update = [&](const Call& c) {  // 3. discrete update
     const int* at = c.packed + BlockLayout::kPackedXd;  // offset, size
@@ -335,19 +376,31 @@ void Simulator::major_step() {
   };
   current_call_ = "output";
   if (!any_rate_hit_) {
-    // Between hits (the solver's steps between control ticks): the precomputed lists.
-    for (const Call& c : between_calls_) output(c);
+    // Between hits (the solver's steps between control ticks): the precomputed lists, a few
+    // blocks (the plant's), each checked as it is computed (2. no NaN or Inf goes further).
+    for (const Call& c : between_calls_) {
+      output(c);
+      if (any_nonfinite(signals, c.outputs_begin, c.outputs_end)) report_nonfinite(c);
+    }
     current_call_ = "update";
     for (const Call& c : between_updates_) update(c);
     current_block_ = nullptr;
     for (int i : between_recorders_) record(i);  // 4. observers
   } else {
     const std::size_t n = order_calls_.size();
-    for (std::size_t i = 0; i < n; ++i) {  // in sorted order
-      if (i + 16 < n) __builtin_prefetch(order_calls_[i + 16].block);
-      const int r = order_rates_[i];
-      if (r >= 0 ? rate_hit_[r] != 0 : r != kRateConstant) output(order_calls_[i]);
+    try {
+      for (std::size_t i = 0; i < n; ++i) {  // in sorted order
+        if (i + 16 < n) __builtin_prefetch(order_calls_[i + 16].block);
+        const int r = order_rates_[i];
+        if (r >= 0 ? rate_hit_[r] != 0 : r != kRateConstant) output(order_calls_[i]);
+      }
+    } catch (...) {
+      report_first_nonfinite(order_calls_);  // a block upset by a NaN before it: the NaN's block
+      throw;
     }
+    // 2. No NaN or Inf goes further: one pass over every non-constant block's outputs, after
+    // all of them (blocks not due now hold values checked when they were computed).
+    if (any_nonfinite(signals, tick_ranges_)) report_first_nonfinite(order_calls_);
     current_call_ = "update";
     for (int b : update_blocks_)
       if (due(b)) update(calls_[b]);

@@ -134,6 +134,43 @@ TEST(BlockFailure, ANanTimeEventIsRunBlock) {
       << f.message;
 }
 
+// The NaN check of a step runs once its outputs are all computed, so a block downstream of an
+// infinite output is called with it in that step. When that block throws (as a plugin that
+// refuses a non-finite input would), the error is still the infinity's, named at its block:
+// 1 / (t - 0.5) is infinite at 0.5, where `bad` also throws from its output().
+TEST(BlockFailure, ABlockFailingDownstreamOfANanNamesTheNansBlock) {
+  for (const double from : {0.5, 0.7}) {
+    SCOPED_TRACE(from);
+    const std::string text = R"({"blockflow": 1, "simulation": {"t_end": 1, "solver": "rk4", "max_step": 0.1},
+      "blocks": [{"id": "t", "type": "clock"}, {"id": "half", "type": "constant", "params": {"value": 0.5}},
+                 {"id": "shift", "type": "sum", "params": {"signs": "+-"}},
+                 {"id": "hold", "type": "zero_order_hold", "params": {"period": 0.1}},
+                 {"id": "inv", "type": "product", "params": {"ops": "/"}},
+                 {"id": "bad", "type": "faulty", "params": {"where": "output", "from": )" +
+                             std::to_string(from) + R"(}},
+                 {"id": "s", "type": "scope", "params": {"period": 0.1}}],
+      "connections": [{"from": "t.y", "to": "shift.u1"}, {"from": "half.y", "to": "shift.u2"},
+                      {"from": "shift.y", "to": "hold.u"}, {"from": "hold.y", "to": "inv.u1"},
+                      {"from": "inv.y", "to": "bad.u"}, {"from": "bad.y", "to": "s.u1"}]})";
+    const auto d = build_diagram(parse_diagram(text, "nan_then_throw.json"), faulty_registry());
+    SimulationSettings s;
+    s.t_end = 1.0;
+    s.max_step = 0.1;
+    Simulator sim(*d, s);
+    MemoryRecorder rec;
+    sim.add_observer(&rec);
+    try {
+      sim.run();
+      ADD_FAILURE() << "no error";
+    } catch (const RunError& e) {
+      EXPECT_EQ(std::string(e.id()), "run.nonfinite") << e.what();
+      EXPECT_NE(std::string(e.what()).find("block 'inv' (product) output y is infinite at t = 0.5 s"), std::string::npos)
+          << e.what();
+    }
+    EXPECT_EQ(rec.trace("s").t.size(), 5u);  // 0 ... 0.4
+  }
+}
+
 // Time events that creep by an ulp would make the run crawl for ever: after 1000 major steps in a
 // row shorter than min_step it stops with run.stalled, naming the block; the rows up to then
 // are kept (0 ... 0.5, recorded every 0.1 s).
