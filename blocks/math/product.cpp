@@ -33,11 +33,18 @@ void Product::resolve_widths(std::span<const int> input_widths) {
 void Product::output(const BlockContext& ctx) const {
   double* y = ctx.out(0).data();
   const int n = ctx.out_width(0);
-  for (int j = 0; j < n; ++j) y[j] = 1.0;
+  // y = 1 op1 u1 op2 u2 ...: the first operation written, not applied to ones set first
+  // (1 * u is u, to the bit).
   for (int i = 0, inputs = static_cast<int>(ops_.size()); i < inputs; ++i) {  // one op per input
     const double* u = ctx.in(i).data();
     const int step = ctx.in_width(i) != n ? 0 : 1;  // width 1, expanded
-    if (ops_[i] == '*') {
+    if (i == 0) {
+      if (ops_[i] == '*') {
+        for (int j = 0; j < n; ++j) y[j] = u[j * step];
+      } else {
+        for (int j = 0; j < n; ++j) y[j] = 1.0 / u[j * step];
+      }
+    } else if (ops_[i] == '*') {
       for (int j = 0; j < n; ++j) y[j] *= u[j * step];
     } else {
       for (int j = 0; j < n; ++j) y[j] /= u[j * step];

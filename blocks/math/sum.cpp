@@ -34,19 +34,20 @@ void Sum::resolve_widths(std::span<const int> input_widths) {
 }
 
 // Plain loops: the signals are mostly scalars, where Eigen's dynamic-size expressions cost more
-// than the additions. The same operations in the same order.
+// than the additions. The same operations in the same order: y = 0 + s1 u1 + s2 u2 + ..., the
+// first term written rather than added to zeros set first (a call of memset for one number).
+// 0.0 + s1 u1 is kept as it is: it makes a -0 term +0, as the sum from 0 does.
 void Sum::output(const BlockContext& ctx) const {
   double* y = ctx.out(0).data();
   const int n = ctx.out_width(0);
-  for (int j = 0; j < n; ++j) y[j] = 0.0;
   for (int i = 0, inputs = static_cast<int>(signs_.size()); i < inputs; ++i) {  // one sign per input
     const double s = signs_[i];
     const double* u = ctx.in(i).data();
-    if (ctx.in_width(i) == n) {
-      for (int j = 0; j < n; ++j) y[j] += s * u[j];
-    } else {  // width 1, expanded
-      const double su = s * u[0];
-      for (int j = 0; j < n; ++j) y[j] += su;
+    const int step = ctx.in_width(i) == n ? 1 : 0;  // width 1, expanded
+    if (i == 0) {
+      for (int j = 0; j < n; ++j) y[j] = 0.0 + s * u[j * step];
+    } else {
+      for (int j = 0; j < n; ++j) y[j] += s * u[j * step];
     }
   }
 }

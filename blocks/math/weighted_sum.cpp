@@ -41,11 +41,15 @@ void WeightedSum::output(const BlockContext& ctx) const {
   double* const y = ctx.out(0).data();
   const int n = ctx.out_width(0);
   const double* const w = ctx.in(0).data();
-  for (int j = 0; j < n; ++j) y[j] = 0.0;
+  // y = 0 + w1 u1 + ..., the first term written (not added to zeros set by a memset call).
   for (int i = 1; i <= inputs_; ++i) {
     const double wi = w[i - 1];
     const double* const u = ctx.in(i).data();
-    for (int j = 0; j < n; ++j) y[j] += wi * u[j];
+    if (i == 1) {
+      for (int j = 0; j < n; ++j) y[j] = 0.0 + wi * u[j];
+    } else {
+      for (int j = 0; j < n; ++j) y[j] += wi * u[j];
+    }
   }
 }
 
