@@ -158,8 +158,15 @@ Simulator::Simulator(const Diagram& diagram, SimulationSettings settings)
   {
     std::vector<std::pair<int, int>> tick;
     for (std::size_t i = 0; i < order_calls_.size(); ++i)
-      if (order_rates_[i] != kRateConstant) tick.emplace_back(order_calls_[i].outputs_begin, order_calls_[i].outputs_end);
+      if (order_rates_[i] != kRateConstant) {
+        hit_calls_.push_back(order_calls_[i]);
+        tick.emplace_back(order_calls_[i].outputs_begin, order_calls_[i].outputs_end);
+      }
     tick_ranges_ = output_ranges(tick);
+    for (int b : update_blocks_)
+      if (diagram_.rate_of(b) != kRateConstant) hit_updates_.push_back(calls_[b]);
+    for (std::size_t i = 0; i < diagram_.recorders().size(); ++i)
+      if (diagram_.rate_of(diagram_.recorders()[i].block) != kRateConstant) hit_recorders_.push_back(static_cast<int>(i));
   }
   rate_hit_.assign(diagram_.rates().size(), 0);
   hits_.assign(diagram_.rates().size(), 0);
@@ -352,11 +359,13 @@ void Simulator::major_step() {
   if (tick_here || any_rate_hit_) {
     const auto& rates = diagram_.rates();
     any_rate_hit_ = false;
+    every_rate_hit_ = true;
     for (std::size_t r = 0; r < rates.size(); ++r) {
       const long long k = context_.tick - rates[r].offset_ticks;
       rate_hit_[r] = tick_here && k >= 0 && k % rates[r].period_ticks == 0;
       hits_[r] += rate_hit_[r];
       any_rate_hit_ = any_rate_hit_ || rate_hit_[r];
+      every_rate_hit_ = every_rate_hit_ && rate_hit_[r];
     }
   }
   // The Context's buffers do not move during a step: read them once, not after every call.
@@ -387,12 +396,28 @@ void Simulator::major_step() {
     current_block_ = nullptr;
     for (int i : between_recorders_) record(i);  // 4. observers
   } else {
-    const std::size_t n = order_calls_.size();
     try {
-      for (std::size_t i = 0; i < n; ++i) {  // in sorted order
-        if (i + 16 < n) __builtin_prefetch(order_calls_[i + 16].block);
-        const int r = order_rates_[i];
-        if (r >= 0 ? rate_hit_[r] != 0 : r != kRateConstant) output(order_calls_[i]);
+      if (every_rate_hit_) {
+        // Every block but the constants is due (a single-rate diagram's every tick): the list
+        // made for it, with no test per block. A long one is read ahead of the calls (its
+        // blocks no longer in the cache); a short one is, and the prefetches would only cost.
+        const Call* const calls = hit_calls_.data();
+        const std::size_t n = hit_calls_.size();
+        if (n > 64) {
+          for (std::size_t i = 0; i < n; ++i) {
+            if (i + 16 < n) __builtin_prefetch(calls[i + 16].block);
+            output(calls[i]);
+          }
+        } else {
+          for (std::size_t i = 0; i < n; ++i) output(calls[i]);
+        }
+      } else {
+        const std::size_t n = order_calls_.size();
+        for (std::size_t i = 0; i < n; ++i) {  // in sorted order
+          if (i + 16 < n) __builtin_prefetch(order_calls_[i + 16].block);
+          const int r = order_rates_[i];
+          if (r >= 0 ? rate_hit_[r] != 0 : r != kRateConstant) output(order_calls_[i]);
+        }
       }
     } catch (...) {
       report_first_nonfinite(order_calls_);  // a block upset by a NaN before it: the NaN's block
@@ -402,12 +427,18 @@ void Simulator::major_step() {
     // all of them (blocks not due now hold values checked when they were computed).
     if (any_nonfinite(signals, tick_ranges_)) report_first_nonfinite(order_calls_);
     current_call_ = "update";
-    for (int b : update_blocks_)
-      if (due(b)) update(calls_[b]);
-    current_block_ = nullptr;
-    const auto& recs = diagram_.recorders();
-    for (std::size_t i = 0; i < recs.size(); ++i)
-      if (due(recs[i].block)) record(static_cast<int>(i));
+    if (every_rate_hit_) {
+      for (const Call& c : hit_updates_) update(c);
+      current_block_ = nullptr;
+      for (int i : hit_recorders_) record(i);
+    } else {
+      for (int b : update_blocks_)
+        if (due(b)) update(calls_[b]);
+      current_block_ = nullptr;
+      const auto& recs = diagram_.recorders();
+      for (std::size_t i = 0; i < recs.size(); ++i)
+        if (due(recs[i].block)) record(static_cast<int>(i));
+    }
   }
   ++major_steps_;
 }
