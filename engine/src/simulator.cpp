@@ -18,8 +18,7 @@ constexpr std::uint64_t kExponentOne = 0x0010000000000000ULL;   // + 1 carries i
 
 // Whether v[begin, end) holds a NaN or an infinity: one pass without branches, on the integer
 // units (a floating-point test, v · 0 summed, measured slower: the plant's arithmetic keeps the
-// floating-point units busy, the integer ones idle). The exponent field plus one reaches the
-// top bit only when the field is all ones; and, add and or of 64-bit lanes vectorise.
+// floating-point units busy, the integer ones idle).
 bool any_nonfinite(const double* v, long long begin, long long end) {
   std::uint64_t bad = 0;
   for (long long i = begin; i < end; ++i) {
@@ -30,7 +29,9 @@ bool any_nonfinite(const double* v, long long begin, long long end) {
   return bad != 0;
 }
 
-// The same over a list of [begin, end) ranges.
+// The same over a list of [begin, end) ranges, with the other bit test: the exponent field plus
+// one reaches the top bit only when the field is all ones (measured faster over the long ranges
+// of a whole step, slower than the equality test in the per-block check of the plant's steps).
 bool any_nonfinite(const double* v, const std::vector<std::pair<int, int>>& ranges) {
   std::uint64_t bad = 0;
   for (const auto& [begin, end] : ranges)
@@ -295,12 +296,12 @@ void Simulator::output_checked(const Call& c) {
   if (any_nonfinite(signals, c.outputs_begin, c.outputs_end)) report_nonfinite(c);
 }
 
-// The first of `calls` (in sorted order, so upstream of what its value reached) with a NaN or
-// infinity among its outputs is named; nothing happens when there is none.
-void Simulator::report_first_nonfinite(const std::vector<Call>& calls) const {
+// The first of calls[0, count) (in sorted order, so upstream of what its value reached) with a
+// NaN or infinity among its outputs is named; nothing happens when there is none.
+void Simulator::report_first_nonfinite(const Call* calls, std::size_t count) const {
   const double* signals = context_.signals.data();
-  for (const Call& c : calls)
-    if (any_nonfinite(signals, c.outputs_begin, c.outputs_end)) report_nonfinite(c);
+  for (std::size_t i = 0; i < count; ++i)
+    if (any_nonfinite(signals, calls[i].outputs_begin, calls[i].outputs_end)) report_nonfinite(calls[i]);
 }
 
 void Simulator::report_nonfinite(const Call& c) const {
@@ -396,36 +397,43 @@ void Simulator::major_step() {
     current_block_ = nullptr;
     for (int i : between_recorders_) record(i);  // 4. observers
   } else {
-    try {
-      if (every_rate_hit_) {
-        // Every block but the constants is due (a single-rate diagram's every tick): the list
-        // made for it, with no test per block. A long one is read ahead of the calls (its
-        // blocks no longer in the cache); a short one is, and the prefetches would only cost.
-        const Call* const calls = hit_calls_.data();
-        const std::size_t n = hit_calls_.size();
+    if (every_rate_hit_) {
+      // Every block but the constants is due (a single-rate diagram's every tick): the list
+      // made for it, with no test per block. A long one is read ahead of the calls (its blocks
+      // no longer in the cache); a short one is, and the prefetches would only cost.
+      const Call* const calls = hit_calls_.data();
+      const std::size_t n = hit_calls_.size();
+      std::size_t i = 0;
+      try {
         if (n > 64) {
-          for (std::size_t i = 0; i < n; ++i) {
+          for (; i < n; ++i) {
             if (i + 16 < n) __builtin_prefetch(calls[i + 16].block);
             output(calls[i]);
           }
         } else {
-          for (std::size_t i = 0; i < n; ++i) output(calls[i]);
+          for (; i < n; ++i) output(calls[i]);
         }
-      } else {
-        const std::size_t n = order_calls_.size();
-        for (std::size_t i = 0; i < n; ++i) {  // in sorted order
-          if (i + 16 < n) __builtin_prefetch(order_calls_[i + 16].block);
-          const int r = order_rates_[i];
-          if (r >= 0 ? rate_hit_[r] != 0 : r != kRateConstant) output(order_calls_[i]);
+      } catch (...) {
+        // A block upset by a NaN or infinity computed before it at this step: the value's block.
+        report_first_nonfinite(calls, i);
+        throw;
+      }
+      // 2. No NaN or Inf goes further: one pass over the outputs of the step, all of them
+      // computed now (the ranges of exactly these calls), instead of one check per call.
+      if (any_nonfinite(signals, tick_ranges_)) report_first_nonfinite(calls, n);
+    } else {
+      const std::size_t n = order_calls_.size();
+      for (std::size_t i = 0; i < n; ++i) {  // in sorted order
+        if (i + 16 < n) __builtin_prefetch(order_calls_[i + 16].block);
+        const int r = order_rates_[i];
+        if (r >= 0 ? rate_hit_[r] != 0 : r != kRateConstant) {
+          output(order_calls_[i]);
+          // 2. Each due block's outputs as they are computed: the others hold theirs.
+          if (any_nonfinite(signals, order_calls_[i].outputs_begin, order_calls_[i].outputs_end))
+            report_nonfinite(order_calls_[i]);
         }
       }
-    } catch (...) {
-      report_first_nonfinite(order_calls_);  // a block upset by a NaN before it: the NaN's block
-      throw;
     }
-    // 2. No NaN or Inf goes further: one pass over every non-constant block's outputs, after
-    // all of them (blocks not due now hold values checked when they were computed).
-    if (any_nonfinite(signals, tick_ranges_)) report_first_nonfinite(order_calls_);
     current_call_ = "update";
     if (every_rate_hit_) {
       for (const Call& c : hit_updates_) update(c);

@@ -171,6 +171,49 @@ TEST(BlockFailure, ABlockFailingDownstreamOfANanNamesTheNansBlock) {
   }
 }
 
+// ... but only a value computed at that step before the block that threw: a block sorted after
+// it still holds the value of the last solver stage, never checked (here 1 / (t - 0.375) at the
+// Euler stage at t = 0.375, infinite; at 0.5 it would be 8). The failure is then `bad`'s own.
+TEST(BlockFailure, AValueLeftByASolverStageIsNotBlamedForABlocksThrow) {
+  for (const double from : {0.5, 2.0}) {
+    SCOPED_TRACE(from);
+    const std::string text = R"({"blockflow": 1, "simulation": {"t_end": 1, "solver": "euler", "max_step": 0.125},
+      "blocks": [{"id": "k", "type": "constant", "params": {"value": 1}},
+                 {"id": "bad", "type": "faulty", "params": {"where": "output", "from": )" +
+                             std::to_string(from) + R"(}},
+                 {"id": "t", "type": "clock"}, {"id": "c", "type": "constant", "params": {"value": 0.375}},
+                 {"id": "shift", "type": "sum", "params": {"signs": "+-"}},
+                 {"id": "inv", "type": "product", "params": {"ops": "/"}},
+                 {"id": "sat", "type": "saturation"}, {"id": "integ", "type": "integrator"},
+                 {"id": "s", "type": "scope", "params": {"period": 0.25}}],
+      "connections": [{"from": "k.y", "to": "bad.u"}, {"from": "t.y", "to": "shift.u1"}, {"from": "c.y", "to": "shift.u2"},
+                      {"from": "shift.y", "to": "inv.u1"}, {"from": "inv.y", "to": "sat.u"},
+                      {"from": "sat.y", "to": "integ.u"}, {"from": "bad.y", "to": "s.u1"}, {"from": "integ.y", "to": "s.u2"}]})";
+    const auto d = build_diagram(parse_diagram(text, "stale_stage.json"), faulty_registry());
+    SimulationSettings s;
+    s.t_end = 1.0;
+    s.max_step = 0.125;
+    s.solver = "euler";
+    Simulator sim(*d, s);
+    MemoryRecorder rec;
+    sim.add_observer(&rec);
+    if (from > 1.0) {
+      EXPECT_NO_THROW(sim.run());  // the stage's infinity never reaches a major step
+      EXPECT_EQ(rec.trace("s").t.size(), 4u);  // 0, 0.25, 0.5, 0.75
+      continue;
+    }
+    try {
+      sim.run();
+      ADD_FAILURE() << "no error";
+    } catch (const RunError& e) {
+      EXPECT_EQ(std::string(e.id()), "run.block") << e.what();
+      EXPECT_NE(std::string(e.what()).find("block 'bad' (faulty) failed in output() at t = 0.5 s"), std::string::npos)
+          << e.what();
+    }
+    EXPECT_EQ(rec.trace("s").t.size(), 2u);  // 0, 0.25
+  }
+}
+
 // Time events that creep by an ulp would make the run crawl for ever: after 1000 major steps in a
 // row shorter than min_step it stops with run.stalled, naming the block; the rows up to then
 // are kept (0 ... 0.5, recorded every 0.1 s).

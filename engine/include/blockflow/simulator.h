@@ -97,7 +97,7 @@ class Simulator {
   bool due(int block) const;
   long long next_event_tick(long long from_tick) const;
   void report_nonfinite(const Call& c) const;  // throws when one of c's outputs is NaN or infinite
-  void report_first_nonfinite(const std::vector<Call>& calls) const;  // report_nonfinite of each, in order
+  void report_first_nonfinite(const Call* calls, std::size_t count) const;  // report_nonfinite of each, in order
   void plan_skipped_work();
   // Inside a catch: a RunError goes on as it is; anything else a block's code threw becomes
   // RunError run.block naming the block, the call and the time (run.failed when no block's
@@ -121,8 +121,8 @@ class Simulator {
   std::vector<Call> between_calls_;     // sorted order: computed at a major step with no rate hit
   std::vector<Call> between_updates_;   // updated at a major step with no rate hit
   std::vector<int> between_recorders_;  // recorders due at a major step with no rate hit
-  // The signal ranges checked for NaN and infinity after the outputs of a major step at a rate
-  // hit: every non-constant block's outputs, sorted, touching ranges joined.
+  // The signal ranges checked for NaN and infinity after the outputs of a major step at which
+  // every rate hits: the outputs of hit_calls_, sorted, touching ranges joined.
   std::vector<std::pair<int, int>> tick_ranges_;
   std::vector<char> rate_hit_;          // scratch: per rate, hit at this major step
   bool any_rate_hit_ = false;           // some rate_hit_ is set
