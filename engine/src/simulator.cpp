@@ -43,7 +43,7 @@ bool any_nonfinite(const double* v, const std::vector<std::pair<int, int>>& rang
   return (bad >> 63) != 0;
 }
 
-// The outputs of `calls` as few ranges as they make: sorted, touching ones joined.
+// [begin, end) ranges as few as they make: sorted, empty ones dropped, touching ones joined.
 std::vector<std::pair<int, int>> output_ranges(const std::vector<std::pair<int, int>>& each) {
   std::vector<std::pair<int, int>> sorted;
   for (const auto& r : each)

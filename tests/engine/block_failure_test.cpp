@@ -83,24 +83,32 @@ struct Failure {
   double t = 0.0;
   std::size_t rows = 0;
 };
-Failure run_to_failure(const std::string& where, bool plain) {
-  const auto d = build_diagram(parse_diagram(diagram(where, plain), "faulty.json"), faulty_registry());
+// Runs a diagram of the faulty registry for 1 s with `solver` in steps of at most `max_step`:
+// the RunError it stopped with (id and message empty when it completed), the time reached and
+// the rows its scope `s` kept.
+Failure run_text(const std::string& text, const std::string& solver = "rk4", double max_step = 0.1) {
+  const auto d = build_diagram(parse_diagram(text, "faulty.json"), faulty_registry());
   SimulationSettings s;
   s.t_end = 1.0;
-  s.max_step = 0.1;
+  s.max_step = max_step;
+  s.solver = solver;
   Simulator sim(*d, s);
   MemoryRecorder rec;
   sim.add_observer(&rec);
   Failure f;
   try {
     sim.run();
-    ADD_FAILURE() << where << ": no error";
   } catch (const RunError& e) {
     f.id = e.id();
     f.message = e.what();
   }
   f.t = sim.context().t;
   f.rows = rec.trace("s").t.size();
+  return f;
+}
+Failure run_to_failure(const std::string& where, bool plain) {
+  const Failure f = run_text(diagram(where, plain));
+  if (f.id.empty()) ADD_FAILURE() << where << ": no error";
   return f;
 }
 
@@ -141,33 +149,20 @@ TEST(BlockFailure, ANanTimeEventIsRunBlock) {
 TEST(BlockFailure, ABlockFailingDownstreamOfANanNamesTheNansBlock) {
   for (const double from : {0.5, 0.7}) {
     SCOPED_TRACE(from);
-    const std::string text = R"({"blockflow": 1, "simulation": {"t_end": 1, "solver": "rk4", "max_step": 0.1},
+    const Failure f = run_text(R"({"blockflow": 1, "simulation": {"t_end": 1, "solver": "rk4", "max_step": 0.1},
       "blocks": [{"id": "t", "type": "clock"}, {"id": "half", "type": "constant", "params": {"value": 0.5}},
                  {"id": "shift", "type": "sum", "params": {"signs": "+-"}},
                  {"id": "hold", "type": "zero_order_hold", "params": {"period": 0.1}},
                  {"id": "inv", "type": "product", "params": {"ops": "/"}},
                  {"id": "bad", "type": "faulty", "params": {"where": "output", "from": )" +
-                             std::to_string(from) + R"(}},
+                               std::to_string(from) + R"(}},
                  {"id": "s", "type": "scope", "params": {"period": 0.1}}],
       "connections": [{"from": "t.y", "to": "shift.u1"}, {"from": "half.y", "to": "shift.u2"},
                       {"from": "shift.y", "to": "hold.u"}, {"from": "hold.y", "to": "inv.u1"},
-                      {"from": "inv.y", "to": "bad.u"}, {"from": "bad.y", "to": "s.u1"}]})";
-    const auto d = build_diagram(parse_diagram(text, "nan_then_throw.json"), faulty_registry());
-    SimulationSettings s;
-    s.t_end = 1.0;
-    s.max_step = 0.1;
-    Simulator sim(*d, s);
-    MemoryRecorder rec;
-    sim.add_observer(&rec);
-    try {
-      sim.run();
-      ADD_FAILURE() << "no error";
-    } catch (const RunError& e) {
-      EXPECT_EQ(std::string(e.id()), "run.nonfinite") << e.what();
-      EXPECT_NE(std::string(e.what()).find("block 'inv' (product) output y is infinite at t = 0.5 s"), std::string::npos)
-          << e.what();
-    }
-    EXPECT_EQ(rec.trace("s").t.size(), 5u);  // 0 ... 0.4
+                      {"from": "inv.y", "to": "bad.u"}, {"from": "bad.y", "to": "s.u1"}]})");
+    EXPECT_EQ(f.id, "run.nonfinite") << f.message;
+    EXPECT_NE(f.message.find("block 'inv' (product) output y is infinite at t = 0.5 s"), std::string::npos) << f.message;
+    EXPECT_EQ(f.rows, 5u);  // 0 ... 0.4
   }
 }
 
@@ -177,10 +172,10 @@ TEST(BlockFailure, ABlockFailingDownstreamOfANanNamesTheNansBlock) {
 TEST(BlockFailure, AValueLeftByASolverStageIsNotBlamedForABlocksThrow) {
   for (const double from : {0.5, 2.0}) {
     SCOPED_TRACE(from);
-    const std::string text = R"({"blockflow": 1, "simulation": {"t_end": 1, "solver": "euler", "max_step": 0.125},
+    const Failure f = run_text(R"({"blockflow": 1, "simulation": {"t_end": 1, "solver": "euler", "max_step": 0.125},
       "blocks": [{"id": "k", "type": "constant", "params": {"value": 1}},
                  {"id": "bad", "type": "faulty", "params": {"where": "output", "from": )" +
-                             std::to_string(from) + R"(}},
+                                   std::to_string(from) + R"(}},
                  {"id": "t", "type": "clock"}, {"id": "c", "type": "constant", "params": {"value": 0.375}},
                  {"id": "shift", "type": "sum", "params": {"signs": "+-"}},
                  {"id": "inv", "type": "product", "params": {"ops": "/"}},
@@ -188,29 +183,16 @@ TEST(BlockFailure, AValueLeftByASolverStageIsNotBlamedForABlocksThrow) {
                  {"id": "s", "type": "scope", "params": {"period": 0.25}}],
       "connections": [{"from": "k.y", "to": "bad.u"}, {"from": "t.y", "to": "shift.u1"}, {"from": "c.y", "to": "shift.u2"},
                       {"from": "shift.y", "to": "inv.u1"}, {"from": "inv.y", "to": "sat.u"},
-                      {"from": "sat.y", "to": "integ.u"}, {"from": "bad.y", "to": "s.u1"}, {"from": "integ.y", "to": "s.u2"}]})";
-    const auto d = build_diagram(parse_diagram(text, "stale_stage.json"), faulty_registry());
-    SimulationSettings s;
-    s.t_end = 1.0;
-    s.max_step = 0.125;
-    s.solver = "euler";
-    Simulator sim(*d, s);
-    MemoryRecorder rec;
-    sim.add_observer(&rec);
-    if (from > 1.0) {
-      EXPECT_NO_THROW(sim.run());  // the stage's infinity never reaches a major step
-      EXPECT_EQ(rec.trace("s").t.size(), 4u);  // 0, 0.25, 0.5, 0.75
+                      {"from": "sat.y", "to": "integ.u"}, {"from": "bad.y", "to": "s.u1"}, {"from": "integ.y", "to": "s.u2"}]})",
+                               "euler", 0.125);
+    if (from > 1.0) {  // the stage's infinity never reaches a major step
+      EXPECT_TRUE(f.id.empty()) << f.message;
+      EXPECT_EQ(f.rows, 4u);  // 0, 0.25, 0.5, 0.75
       continue;
     }
-    try {
-      sim.run();
-      ADD_FAILURE() << "no error";
-    } catch (const RunError& e) {
-      EXPECT_EQ(std::string(e.id()), "run.block") << e.what();
-      EXPECT_NE(std::string(e.what()).find("block 'bad' (faulty) failed in output() at t = 0.5 s"), std::string::npos)
-          << e.what();
-    }
-    EXPECT_EQ(rec.trace("s").t.size(), 2u);  // 0, 0.25
+    EXPECT_EQ(f.id, "run.block") << f.message;
+    EXPECT_NE(f.message.find("block 'bad' (faulty) failed in output() at t = 0.5 s"), std::string::npos) << f.message;
+    EXPECT_EQ(f.rows, 2u);  // 0, 0.25
   }
 }
 
