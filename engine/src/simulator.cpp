@@ -77,14 +77,21 @@ class Simulator::Derivatives final : public OdeSystem {
     single_ = s_.stage_calls_.empty() && s_.stateful_calls_.size() == 1;
     if (single_) only_ = s_.stateful_calls_.front();
   }
+  // Called before each solver step. With one block's derivatives per stage, that block is the
+  // one running for the whole step (the solvers' own failures are RunErrors, which name no
+  // block), and the Context's buffers are read here, once, instead of at every stage.
+  void begin_step() {
+    if (!single_) return;
+    s_.current_block_ = only_.block;
+    s_.current_call_ = "derivatives";
+    signals_ = s_.context_.signals.data();
+    xd_ = s_.context_.xd.data();
+    work_ = s_.context_.work.data();
+  }
   void derivatives(double t, const Eigen::VectorXd& x, Eigen::VectorXd& xdot) override {
     if (single_) {
-      Context& c = s_.context_;
-      s_.current_block_ = only_.block;
-      s_.current_call_ = "derivatives";
-      only_.block->derivatives(BlockContext(t, c.signals.data(), only_.packed, x.data(), c.xd.data(), c.work.data()),
+      only_.block->derivatives(BlockContext(t, signals_, only_.packed, x.data(), xd_, work_),
                                Vector(xdot.data() + only_.packed[BlockLayout::kPackedX], only_.packed[BlockLayout::kPackedX + 1]));
-      s_.current_block_ = nullptr;  // the solver's own code runs next
       return;
     }
     every_block(t, x, xdot);
@@ -114,6 +121,9 @@ class Simulator::Derivatives final : public OdeSystem {
   Simulator& s_;
   bool single_ = false;
   Call only_{};
+  double* signals_ = nullptr;  // begin_step()'s view of the Context, for the single block's path
+  const double* xd_ = nullptr;
+  double* work_ = nullptr;
 };
 
 Simulator::Simulator(const Diagram& diagram, SimulationSettings settings)
@@ -561,6 +571,7 @@ void Simulator::advance(double t_stop) {
     }
     double reached = target;
     if (integrate) {
+      derivatives_->begin_step();
       reached = solver_->step(*derivatives_, context_.t, target, context_.x);
     }
     current_block_ = nullptr;
