@@ -367,16 +367,17 @@ void Simulator::initialize() {
 
 void Simulator::major_step() {
   const bool tick_here = context_.at_tick && diagram_.base_period() > 0.0 && context_.tick < end_tick_;
+  bool every_rate_hit = false;  // every rate hits at this step: every non-constant block is due
   if (tick_here || any_rate_hit_) {
     const auto& rates = diagram_.rates();
     any_rate_hit_ = false;
-    every_rate_hit_ = true;
+    every_rate_hit = true;
     for (std::size_t r = 0; r < rates.size(); ++r) {
       const long long k = context_.tick - rates[r].offset_ticks;
       rate_hit_[r] = tick_here && k >= 0 && k % rates[r].period_ticks == 0;
       hits_[r] += rate_hit_[r];
       any_rate_hit_ = any_rate_hit_ || rate_hit_[r];
-      every_rate_hit_ = every_rate_hit_ && rate_hit_[r];
+      every_rate_hit = every_rate_hit && rate_hit_[r];
     }
   }
   // The Context's buffers do not move during a step: read them once, not after every call.
@@ -407,7 +408,7 @@ void Simulator::major_step() {
     current_block_ = nullptr;
     for (int i : between_recorders_) record(i);  // 4. observers
   } else {
-    if (every_rate_hit_) {
+    if (every_rate_hit) {
       // Every block but the constants is due (a single-rate diagram's every tick): the list
       // made for it, with no test per block. A long one is read ahead of the calls (its blocks
       // no longer in the cache); a short one is, and the prefetches would only cost.
@@ -445,7 +446,7 @@ void Simulator::major_step() {
       }
     }
     current_call_ = "update";
-    if (every_rate_hit_) {
+    if (every_rate_hit) {
       for (const Call& c : hit_updates_) update(c);
       current_block_ = nullptr;
       for (int i : hit_recorders_) record(i);

@@ -126,7 +126,6 @@ class Simulator {
   std::vector<std::pair<int, int>> tick_ranges_;
   std::vector<char> rate_hit_;          // scratch: per rate, hit at this major step
   bool any_rate_hit_ = false;           // some rate_hit_ is set
-  bool every_rate_hit_ = false;         // every rate_hit_ is set: every non-constant block is due
   std::vector<Call> hit_calls_;         // sorted order: the non-constant blocks (due when every rate hits)
   std::vector<Call> hit_updates_;       // the non-constant blocks with discrete state
   std::vector<int> hit_recorders_;      // the non-constant recorders
