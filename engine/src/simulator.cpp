@@ -390,6 +390,10 @@ void Simulator::major_step() {
     current_block_ = c.block;
     c.block->output(BlockContext(t, signals, c.packed, x, xd, work));
   };
+  const auto output_checked = [&](const Call& c) {  // 1. and 2. no NaN or Inf goes further
+    output(c);
+    if (any_nonfinite(signals, c.outputs_begin, c.outputs_end)) report_nonfinite(c);
+  };
   const auto update = [&](const Call& c) {  // 3. discrete update
     const int* at = c.packed + BlockLayout::kPackedXd;  // offset, size
     current_block_ = c.block;
@@ -398,11 +402,8 @@ void Simulator::major_step() {
   current_call_ = "output";
   if (!any_rate_hit_) {
     // Between hits (the solver's steps between control ticks): the precomputed lists, a few
-    // blocks (the plant's), each checked as it is computed (2. no NaN or Inf goes further).
-    for (const Call& c : between_calls_) {
-      output(c);
-      if (any_nonfinite(signals, c.outputs_begin, c.outputs_end)) report_nonfinite(c);
-    }
+    // blocks (the plant's), each checked as it is computed.
+    for (const Call& c : between_calls_) output_checked(c);
     current_call_ = "update";
     for (const Call& c : between_updates_) update(c);
     current_block_ = nullptr;
@@ -437,12 +438,8 @@ void Simulator::major_step() {
       for (std::size_t i = 0; i < n; ++i) {  // in sorted order
         if (i + 16 < n) __builtin_prefetch(order_calls_[i + 16].block);
         const int r = order_rates_[i];
-        if (r >= 0 ? rate_hit_[r] != 0 : r != kRateConstant) {
-          output(order_calls_[i]);
-          // 2. Each due block's outputs as they are computed: the others hold theirs.
-          if (any_nonfinite(signals, order_calls_[i].outputs_begin, order_calls_[i].outputs_end))
-            report_nonfinite(order_calls_[i]);
-        }
+        // Each due block checked as it is computed: the others hold their outputs.
+        if (r >= 0 ? rate_hit_[r] != 0 : r != kRateConstant) output_checked(order_calls_[i]);
       }
     }
     current_call_ = "update";
