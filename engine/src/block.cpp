@@ -1,11 +1,123 @@
 #include "blockflow/block.h"
 
 #include <algorithm>
+#include <cstdint>
+#include <cstdlib>
 #include <limits>
+#include <mutex>
+#include <new>
 
 #include "blockflow/errors.h"
 
 namespace blockflow {
+
+// --- the block arena ---
+// Blocks are made once, when a diagram is built, and freed with it; while time runs the step
+// loops read each block's object (its vtable pointer and first members). From the general heap
+// each block would lie between the allocations its constructor makes (its declarations, port
+// names), one block per cache line or worse; here consecutive blocks share lines. A chunk is
+// kChunkBytes long and aligned to its length, so the chunk of any object is its address with the
+// low bits cleared; its header counts the objects not yet deleted. Small objects are carved one
+// after the other from the current chunk; an object of more than kLargeObject bytes gets a
+// chunk of its own. A chunk is freed when its last object is, unless it is the current one.
+// Under AddressSanitizer blocks come from the general heap, so that it checks them.
+namespace {
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kArena = true;
+#else
+constexpr bool kArena = true;
+#endif
+constexpr std::size_t kChunkBytes = std::size_t{64} * 1024;
+constexpr std::size_t kLargeObject = kChunkBytes / 4;
+constexpr std::size_t kMaxAlign = 4096;
+constexpr std::size_t kMinAlign = __STDCPP_DEFAULT_NEW_ALIGNMENT__;
+constexpr std::size_t kHeaderBytes = 64;  // the first object starts a cache line
+
+struct ChunkHeader {
+  std::size_t live = 0;  // objects allocated in the chunk and not yet deleted
+};
+
+std::size_t round_up(std::size_t n, std::size_t to) { return (n + to - 1) / to * to; }
+
+class BlockArena {
+ public:
+  void* allocate(std::size_t size, std::size_t align) {
+    align = std::max(align, kMinAlign);
+    if (align > kMaxAlign || size > std::numeric_limits<std::size_t>::max() / 2) throw std::bad_alloc();
+    size = round_up(std::max<std::size_t>(size, 1), align);
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (size > kLargeObject) {  // a chunk of its own, the object at its first aligned place
+      const std::size_t at = round_up(kHeaderBytes, align);
+      char* chunk = new_chunk(round_up(at + size, kChunkBytes));
+      header(chunk)->live = 1;
+      return chunk + at;
+    }
+    std::size_t at = round_up(used_, align);
+    if (current_ == nullptr || at + size > kChunkBytes) {
+      char* chunk = new_chunk(kChunkBytes);
+      retire_current();
+      current_ = chunk;
+      at = round_up(kHeaderBytes, align);
+    }
+    used_ = at + size;
+    ++header(current_)->live;
+    return current_ + at;
+  }
+
+  void deallocate(void* p) noexcept {
+    if (p == nullptr) return;
+    const std::lock_guard<std::mutex> lock(mutex_);
+    char* chunk = chunk_of(p);
+    if (--header(chunk)->live == 0 && chunk != current_) std::free(chunk);
+  }
+
+ private:
+  static ChunkHeader* header(char* chunk) { return reinterpret_cast<ChunkHeader*>(chunk); }
+  static char* chunk_of(void* p) {
+    return reinterpret_cast<char*>(reinterpret_cast<std::uintptr_t>(p) & ~std::uintptr_t{kChunkBytes - 1});
+  }
+  static char* new_chunk(std::size_t bytes) {
+    void* chunk = std::aligned_alloc(kChunkBytes, bytes);
+    if (chunk == nullptr) throw std::bad_alloc();
+    new (chunk) ChunkHeader();
+    return static_cast<char*>(chunk);
+  }
+  void retire_current() {
+    if (current_ != nullptr && header(current_)->live == 0) std::free(current_);
+    current_ = nullptr;
+  }
+
+  std::mutex mutex_;
+  char* current_ = nullptr;  // the chunk small objects come from
+  std::size_t used_ = 0;     // bytes of it in use, header included
+};
+
+// Never destroyed: a block may be deleted by a static destructor after this file's statics.
+BlockArena& arena() {
+  static BlockArena* const a = new BlockArena();
+  return *a;
+}
+}  // namespace
+
+void* Block::operator new(std::size_t size) {
+  if constexpr (!kArena) return ::operator new(size);
+  return arena().allocate(size, kMinAlign);
+}
+
+void* Block::operator new(std::size_t size, std::align_val_t align) {
+  if constexpr (!kArena) return ::operator new(size, align);
+  return arena().allocate(size, static_cast<std::size_t>(align));
+}
+
+void Block::operator delete(void* p) noexcept {
+  if constexpr (!kArena) return ::operator delete(p);
+  arena().deallocate(p);
+}
+
+void Block::operator delete(void* p, std::align_val_t align) noexcept {
+  if constexpr (!kArena) return ::operator delete(p, align);
+  arena().deallocate(p);
+}
 
 void Block::initialize(Vector x0, Vector xd0) const {
   x0.setZero();

@@ -24,7 +24,9 @@
 //               between: update() may read the outputs just computed (ctx.out) instead of
 //               computing them again.
 #include <Eigen/Dense>
+#include <cstddef>
 #include <memory>
+#include <new>
 #include <span>
 #include <string>
 #include <string_view>
@@ -114,6 +116,18 @@ class Block {
   Block(const Block&) = delete;
   Block& operator=(const Block&) = delete;
   virtual ~Block() = default;
+
+  // `new` of any block type (std::make_unique included) takes its memory from the engine's block
+  // arena: blocks made one after another lie next to each other, instead of between the
+  // allocations their constructors make, so that a step over many small blocks reads few cache
+  // lines (docs/performance.md). `delete` gives it back; alignments up to 4096 bytes are honoured.
+  // Placement new works as usual, and a block type that declares its own operator new uses that.
+  static void* operator new(std::size_t size);
+  static void* operator new(std::size_t size, std::align_val_t align);
+  static void* operator new(std::size_t, void* where) noexcept { return where; }
+  static void operator delete(void* p) noexcept;
+  static void operator delete(void* p, std::align_val_t) noexcept;
+  static void operator delete(void*, void*) noexcept {}
 
   // --- run time (const: all changing values are in the Context) ---
   virtual void initialize(Vector x0, Vector xd0) const;
