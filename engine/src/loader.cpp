@@ -248,6 +248,7 @@ class Loader {
           add("diagram.type", ptr, "expected a block object {\"id\", \"type\", \"params\"}, got " + type_name(b));
           continue;
         }
+        const std::size_t diags_of_block = diags_.size();
         check_keys(b, ptr, {"id", "type", "params", "description", "ui"}, "a block");
         const std::size_t diags_before = diags_.size();
         BlockSpec bs;
@@ -281,6 +282,10 @@ class Loader {
             bs.params = resolve(b["params"], ptr + "/params", spec.parameters);
           }
         }
+        // Every message about the block names it, as the builder's do.
+        if (!bs.id.empty())
+          diags_.prefix_since(diags_of_block, "block '" + bs.id + "'" + (bs.type.empty() ? "" : " (" + bs.type + ")") + ": ",
+                              "'" + bs.id + "'");
         if (ok && diags_.size() == diags_before) spec.blocks.push_back(std::move(bs));
         else if (!bs.id.empty()) spec.broken_blocks.push_back(bs.id);
       }
@@ -406,7 +411,7 @@ class Loader {
       }
       const json& v = sim[key];
       if (!v.is_number()) {
-        add("sim.value", ptr, std::string("expected a number > 0 (") + unit + "), got " + type_name(v) + " " + v.dump());
+        add("sim.value", ptr, std::string("expected a number > 0 (") + unit + "), got " + (v.is_null() ? std::string("null") : type_name(v) + " " + v.dump()));
         return;
       }
       double x = v.get<double>();

@@ -82,11 +82,12 @@ TEST_F(Cli, SetOverridesBlockAndDiagramParametersAndTEnd) {
   EXPECT_NE(out.find("the diagram has no block 'nosuch'"), std::string::npos) << out;
 }
 
-// --t-end nan, inf, 1e400 (which converts to inf), 1e-400 (to 0) or -1: refused with the text
-// given, not as JSON's "null" or 0, by run, validate and sweep, with nothing written.
+// --t-end nan, inf, 1e400 (which converts to inf), 1e-400 (to 0), -1, hexadecimal (which strtod
+// would read: 0x10 as 16) or text that is not a number: refused with the text given, not as
+// JSON's "null" or 0, by run, validate and sweep, with nothing written.
 TEST_F(Cli, NonFiniteTEndIsRefusedWithTheTextGiven) {
   const auto d = write("hold.json", kHold);
-  for (const std::string v : {"nan", "inf", "-inf", "1e400", "-nan", "infinity", "1e-400", "-1", "0"}) {
+  for (const std::string v : {"nan", "inf", "-inf", "1e400", "-nan", "infinity", "1e-400", "-1", "0", "0x10", "abc", "5s"}) {
     for (const std::string& cmd : {"run " + d + " --out " + (dir_ / "out").string(), "validate " + d, "sweep " + d + " --values Tm=0.01"}) {
       std::string out;
       EXPECT_EQ(run_cli(cmd + " --t-end " + v, &out), 2) << cmd << " --t-end " << v << "\n" << out;
@@ -94,6 +95,17 @@ TEST_F(Cli, NonFiniteTEndIsRefusedWithTheTextGiven) {
       EXPECT_EQ(out.find("null"), std::string::npos) << out;
     }
   }
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+// An empty --t-end or --out is refused, not taken as "not given" (the file's t_end, out/<name>/).
+TEST_F(Cli, EmptyTEndOrOutIsRefused) {
+  const auto d = write("hold.json", kHold);
+  std::string out;
+  EXPECT_EQ(run_cli("run " + d + " --out " + (dir_ / "out").string() + " --t-end ''", &out), 2) << out;
+  EXPECT_NE(out.find("--t-end: expected a finite number > 0 (s), got ''"), std::string::npos) << out;
+  EXPECT_EQ(run_cli("run " + d + " --out ''", &out), 2) << out;
+  EXPECT_NE(out.find("--out: expected a folder, got ''"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(dir_ / "out"));
 }
 

@@ -199,10 +199,21 @@ TEST(Diagnostics, DuplicateId) {
             "error[block.duplicate_id] /blocks/1/id: block id 'c' is already used by /blocks/0 (line 2)");
 }
 
+// A message about a block's own fields names the block, as the builder's messages do.
+TEST(Diagnostics, AMessageAboutABlocksFieldsNamesTheBlock) {
+  EXPECT_EQ(only(diagram(R"([{"id": "c", "type": "constant", "params": null}])", "[]")),
+            "error[diagram.type] /blocks/0/params: block 'c' (constant): expected an object of name: value, got null (line 2)");
+  EXPECT_EQ(only(diagram(R"([{"id": "c", "type": ["constant"]}])", "[]")),
+            "error[diagram.type] /blocks/0/type: block 'c': expected a string, got array (line 2)");
+  EXPECT_EQ(only(diagram(R"([{"id": "c", "type": "constant", "param": {}}])", "[]")),
+            "error[diagram.unknown_key] /blocks/0/param: block 'c' (constant): unknown key \"param\" in a block; did you "
+            "mean 'params'? (allowed: id, type, params, description, ui) (line 2)");
+}
+
 TEST(Diagnostics, MissingDollarParameter) {
   EXPECT_EQ(only(diagram(R"([{"id": "c", "type": "constant", "params": {"value": "$V0"}}])", "[]",
                          R"("parameters": {"V": 1}, )")),
-            "error[param.unresolved] /blocks/0/params/value: \"$V0\" refers to diagram parameter 'V0', which is not "
+            "error[param.unresolved] /blocks/0/params/value: block 'c' (constant): \"$V0\" refers to diagram parameter 'V0', which is not "
             "defined; did you mean 'V'? (defined: V) (line 2)");
 }
 

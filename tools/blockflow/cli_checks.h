@@ -7,20 +7,27 @@
 
 namespace blockflow::cli {
 
-// --t-end: a value that reads as a number but not a finite one > 0 ("nan", "inf", "1e400", which
-// converts to inf, "1e-400", which converts to 0, "-1") is refused with the text given; once
-// converted it could only be printed as JSON's null or 0. Text that is not a number is left to
-// CLI11's conversion error.
+// --t-end: a decimal number, finite and > 0, written as the whole value ("5", "0.25", "2e3").
+// Refused with the text given: "", "abc", "5 " or " 5", "0x10" (strtod would read hexadecimal),
+// "nan", "inf", "1e400" (it converts to inf), "1e-400" (to 0), "-1"; once converted a value
+// could only be printed as JSON's null or 0.
 inline CLI::Validator finite_seconds() {
   return CLI::Validator(
       [](std::string& text) -> std::string {
-        const char* begin = text.c_str();
+        const bool decimal = !text.empty() && text.find_first_not_of("0123456789.eE+-") == std::string::npos;
         char* end = nullptr;
-        const double v = std::strtod(begin, &end);
-        if (end == begin || (std::isfinite(v) && v > 0)) return "";  // refused: nan, inf, and 1e-400 (it reads as 0)
-        return "expected a finite number > 0 (s), got " + text;
+        const double v = decimal ? std::strtod(text.c_str(), &end) : 0.0;
+        if (decimal && end == text.c_str() + text.size() && std::isfinite(v) && v > 0) return "";
+        return "expected a finite number > 0 (s), got " + (text.empty() ? std::string("''") : text);
       },
       "SECONDS");
+}
+
+// A folder or file argument that must not be empty: "" would silently mean the default.
+inline CLI::Validator non_empty(const char* what) {
+  return CLI::Validator(
+      [what](std::string& text) -> std::string { return text.empty() ? std::string("expected ") + what + ", got ''" : ""; },
+      "");
 }
 
 }  // namespace blockflow::cli

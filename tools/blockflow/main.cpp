@@ -620,7 +620,7 @@ int main(int argc, char** argv) {
   };
   auto* run = app.add_subcommand("run", "run a diagram; writes one CSV per scope and summary.json");
   add_common(run, run_c);
-  run->add_option("--out", out, "output folder (default out/<diagram name>/)");
+  run->add_option("--out", out, "output folder (default out/<diagram name>/)")->check(bf::cli::non_empty("a folder"));
   run->add_flag("-q,--quiet", quiet, "print nothing on success");
   run->add_flag("--no-plots", no_plots, "write no plot scripts and render no images (a scope's plots parameter)");
   auto* validate = app.add_subcommand("validate", "check a diagram as run would, without running it");

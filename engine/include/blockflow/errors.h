@@ -89,6 +89,11 @@ class Diagnostics {
   bool empty() const { return list_.empty(); }
   std::size_t size() const { return list_.size(); }
   const std::vector<Diagnostic>& list() const { return list_; }
+  // Starts the messages added since the first `from` with `prefix`, unless they contain `unless`.
+  void prefix_since(std::size_t from, const std::string& prefix, const std::string& unless) {
+    for (std::size_t i = from; i < list_.size(); ++i)
+      if (list_[i].message.find(unless) == std::string::npos) list_[i].message = prefix + list_[i].message;
+  }
   void throw_if_any() const {
     if (!list_.empty()) throw DiagramError(list_);
   }
