@@ -173,7 +173,13 @@ void load(Net& net, const Shape& shape, const std::string& reference, const std:
   try {
     doc = nlohmann::json::parse(text, check);
   } catch (const std::exception& e) {
-    throw ParamError(param, "the weights file " + path.string() + " is not valid JSON: " + e.what());
+    // nlohmann's what() starts with its own "[json.exception.parse_error.101] ", which says
+    // nothing to the user; the rest ("parse error at line 1, column 1: ...") does.
+    std::string what = e.what();
+    if (const auto at = what.find("] "); what.rfind("[json.exception.", 0) == 0 && at != std::string::npos)
+      what = what.substr(at + 2);
+    if (what.rfind("number overflow", 0) == 0) what += " (the largest number is about 1.8e308)";
+    throw ParamError(param, "the weights file " + path.string() + " is not valid JSON: " + what);
   }
   if (!duplicate.empty())
     throw ParamError(param, "the weights file " + path.string() + " has the key \"" + duplicate +

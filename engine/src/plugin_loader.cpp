@@ -116,6 +116,9 @@ bool PluginLoader::load(const PluginRef& ref, Diagnostics& diags) {
                                   : "not found in BLOCKFLOW_PLUGIN_PATH (" + join(search_path_) + ")";
       if (fs::exists(base / ref.name, ec))
         msg += "; to load " + (base / ref.name).string() + ", write " + quoted("./" + ref.name);
+      else if (!ref.base.empty() && fs::exists(cwd / ref.name, ec))  // a diagram's plugin, found in the current folder
+        msg += "; to load " + (cwd / ref.name).lexically_normal().string() + ", give " + quoted("--plugin ./" + ref.name) +
+               " or write its path relative to the diagram's folder (" + base_text + ")";
       return fail("plugin.not_found", msg);
     }
   }

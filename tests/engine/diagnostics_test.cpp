@@ -223,6 +223,20 @@ TEST(Diagnostics, UnknownPortNamesTheAvailableOnes) {
             "error[connect.unknown_port] /connections/0/to: block 'k' (gain) has no input 'in'; inputs: u (line 3)");
 }
 
+// A scope with two labels, fed through u1 and a misnamed u0: the connection is the mistake (a
+// scope's inputs are u1, u2, ...), not the labels' count, which u0 makes look one too many.
+TEST(Diagnostics, AMisnamedScopeInputIsReportedAtItsConnectionNotAsTheLabelsCount) {
+  EXPECT_EQ(only(diagram(R"([{"id": "c", "type": "constant"}, {"id": "log", "type": "scope", "params": {"labels": ["a", "b"]}}])",
+                         R"([{"from": "c.y", "to": "log.u1"}, {"from": "c.y", "to": "log.u0"}])")),
+            "error[connect.unknown_port] /connections/1/to: block 'log' (scope) has no input 'u0' (did you mean 'u1'?); "
+            "inputs: u1 (line 3)");
+  // Well-named inputs that do not match the labels are the labels' mistake, as before.
+  EXPECT_EQ(only(diagram(R"([{"id": "c", "type": "constant"}, {"id": "log", "type": "scope", "params": {"labels": ["a", "b"]}}])",
+                         R"([{"from": "c.y", "to": "log.u1"}])")),
+            "error[param.value] /blocks/1/params/labels: block 'log' (scope) parameter 'labels': expected one label per "
+            "input (1), got 2 (line 2)");
+}
+
 TEST(Diagnostics, ConnectionFromAnInputSaysSo) {
   auto d = rejection(diagram(R"([{"id": "c", "type": "constant"}, {"id": "k", "type": "gain"}, {"id": "k2", "type": "gain"}])",
                              R"([{"from": "c.y", "to": "k.u"}, {"from": "k.u", "to": "k2.u"}])"));

@@ -189,8 +189,15 @@ TEST(RtnnIdentifier, RejectsBadInitialWeights) {
                 .find("cannot read"),
             std::string::npos);
   const std::string garbage = weights_file("{\"net\": [1, 2");
-  EXPECT_NE(expect_rejected(identifier(garbage, 0, 0), "param.value", "/params/initial_weights").find("not valid JSON"),
-            std::string::npos);
+  const std::string garbage_message = expect_rejected(identifier(garbage, 0, 0), "param.value", "/params/initial_weights");
+  EXPECT_NE(garbage_message.find("not valid JSON: parse error at line 1, column 14"), std::string::npos) << garbage_message;
+  EXPECT_EQ(garbage_message.find("json.exception"), std::string::npos) << garbage_message;  // the library's own tag
+  const std::string overflow = weights_file(R"({"net": {"J": [1e400, 0.2], "B": [[0.2], [1]], "C": [[0.3, -0.6]]}})");
+  const std::string overflow_message = expect_rejected(identifier(overflow, 0, 0), "param.value", "/params/initial_weights");
+  EXPECT_NE(overflow_message.find("not valid JSON: number overflow parsing '1e400' (the largest number is about 1.8e308)"),
+            std::string::npos)
+      << overflow_message;
+  std::filesystem::remove(overflow);
   // The rules of a diagram file hold for a weights file: a key twice in one object (the last
   // would win silently), or a NUL byte (the parser would stop there as at the end), is refused.
   const std::string twice = weights_file(R"({"net": {"J": [0.5, -0.25], "J": [0.1, 0.1], "B": [[0.2], [0.4]], "C": [[0.3, -0.6]]}})");
