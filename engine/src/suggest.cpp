@@ -49,7 +49,24 @@ std::string closest_name(const std::string& word, const std::vector<std::string>
       best = k;
     }
   }
-  return best;
+  if (!best.empty() || word.size() < 4) return best;
+  // An abbreviation or a cut-off name ("transfer_fcn", "integ"): the one name that shares the
+  // longest start with the word, at least 4 letters and 60 % of the shorter of the two.
+  std::size_t best_p = 0;
+  bool tie = false;
+  for (const auto& k : known) {
+    std::size_t p = 0;
+    while (p < w.size() && p < k.size() && w[p] == std::tolower(static_cast<unsigned char>(k[p]))) ++p;
+    if (p < 4 || 5 * p < 3 * std::min(w.size(), k.size())) continue;
+    if (p > best_p) {
+      best_p = p;
+      best = k;
+      tie = false;
+    } else if (p == best_p) {
+      tie = true;
+    }
+  }
+  return tie ? "" : best;
 }
 
 std::string did_you_mean(const std::string& word, const std::vector<std::string>& known) {

@@ -147,6 +147,17 @@ TEST(Diagnostics, SuggestionsAreNotFarFetched) {
   EXPECT_NE(id.find("no block 'motr' in the diagram (\"motr.y\"); similar: motor"), std::string::npos) << id;
 }
 
+// An abbreviated or cut-off name gets the one name it starts like: "transfer_fcn" (Simulink's
+// name) is transfer_function, "integ" integrator, "unit_del" unit_delay.
+TEST(Diagnostics, AnAbbreviatedTypeGetsTheNameItStartsLike) {
+  const std::string fcn = only(diagram(R"([{"id": "p", "type": "transfer_fcn"}])", "[]"));
+  EXPECT_NE(fcn.find("block 'p' has unknown type 'transfer_fcn'; did you mean 'transfer_function'?"), std::string::npos) << fcn;
+  const std::string integ = only(diagram(R"([{"id": "p", "type": "integ"}])", "[]"));
+  EXPECT_NE(integ.find("did you mean 'integrator'?"), std::string::npos) << integ;
+  const std::string unit = only(diagram(R"([{"id": "p", "type": "unit_del"}])", "[]"));
+  EXPECT_NE(unit.find("did you mean 'unit_delay'?"), std::string::npos) << unit;
+}
+
 // A name of a million characters among the known ones (a diagram parameter) costs no more than
 // its length: the misspelt reference is compared in rolling rows, and names whose length alone
 // rules them out are skipped (a full table was 1.6 GB here).
