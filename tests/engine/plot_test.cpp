@@ -226,12 +226,13 @@ TEST_F(Plots, PngHasTheSignatureAndTheSize) {
   EXPECT_EQ(plots[0], nlohmann::json({{"scope", "log"}, {"file", "log.png"}, {"script", "log.gp"}, {"rendered", true}}));
 }
 
-// Quotes, a backquote command (gnuplot would run it inside double quotes), '@', '<' and '&'
-// reach the SVG as plain text; the legend names the columns as the CSV's header does.
+// Quotes (a title may start with one: gnuplot 5.4 misreads '''... in single quotes), a
+// backquote command (gnuplot would run it inside double quotes), '@', '<' and '&' reach the SVG
+// as plain text; the legend names the columns as the CSV's header does.
 TEST_F(Plots, SvgIsXmlWithTheTitleTheAxesAndTheLegend) {
   SKIP_WITHOUT_GNUPLOT();
   const fs::path marker = dir_ / "backquote-ran";
-  const std::string title = "It's \"held\" `touch " + marker.string() + "` @x <&> \\";
+  const std::string title = "'It's \"held\" `touch " + marker.string() + "` @x <&> \\";
   const auto d = diagram(R"([{"file": "plots/sine.svg", "title": )" + nlohmann::json(title).dump() +
                          R"J(, "ylabel": "angle (rad)", "xlabel": "t (s)"}])J");
   std::string said;
@@ -262,14 +263,14 @@ TEST_F(Plots, TheScriptHasTheWindowAndRedrawsTheImageInTheOutputFolder) {
   const std::string gp = slurp(out() / "zoom" / "hold.gp");
   EXPECT_NE(gp.find("set xrange [0.25:0.75]\n"), std::string::npos) << gp;
   EXPECT_NE(gp.find("set terminal svg size 1000,500 noenhanced"), std::string::npos) << gp;
-  EXPECT_NE(gp.find("outfile = 'zoom/hold.svg'"), std::string::npos) << gp;
-  EXPECT_NE(gp.find("set title 'log'\n"), std::string::npos) << gp;  // the default: the scope id
-  EXPECT_NE(gp.find("set xlabel 'time (s)'\n"), std::string::npos) << gp;
-  EXPECT_NE(gp.find("set ylabel 'value'\n"), std::string::npos) << gp;
+  EXPECT_NE(gp.find("outfile = \"zoom/hold.svg\""), std::string::npos) << gp;
+  EXPECT_NE(gp.find("set title \"log\"\n"), std::string::npos) << gp;  // the default: the scope id
+  EXPECT_NE(gp.find("set xlabel \"time (s)\"\n"), std::string::npos) << gp;
+  EXPECT_NE(gp.find("set ylabel \"value\"\n"), std::string::npos) << gp;
   EXPECT_NE(gp.find("set grid\n"), std::string::npos) << gp;
   EXPECT_NE(gp.find("set key "), std::string::npos) << gp;
   // only the chosen signal (column 3 of t, motor_theta, load angle), titled by the header row
-  EXPECT_NE(gp.find("plot 'log.csv' using 1:3 with lines lw 1.5 title columnheader(3)\n"), std::string::npos) << gp;
+  EXPECT_NE(gp.find("plot \"log.csv\" using 1:3 with lines lw 1.5 title columnheader(3)\n"), std::string::npos) << gp;
   EXPECT_EQ(gp.find("using 1:2"), std::string::npos) << gp;
   const std::string start = slurp(out() / "start.gp");
   EXPECT_NE(start.find("set xrange [*:0.5]\n"), std::string::npos) << start;

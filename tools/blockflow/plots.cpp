@@ -184,13 +184,27 @@ std::string render(const std::string& gnuplot, const fs::path& out, const blocks
 
 }  // namespace
 
+// Double quotes with backslash escapes, not single quotes with '' for a quote: gnuplot 5.4 reads
+// a single-quoted string that starts with '' (a title "'quoted' title") as an empty string and
+// then fails on the rest. Inside double quotes \\ and \" are the characters and \ooo an octal
+// byte. A backquote is written \140: gnuplot runs `...` as a shell command even inside double
+// quotes, before it reads the escapes ($ and @ are not expanded there). Control characters are
+// octal too.
 std::string gnuplot_quote(const std::string& s) {
-  std::string q = "'";
-  for (char ch : s) {
-    if (ch == '\'') q += '\'';
-    q += ch;
+  std::string q = "\"";
+  for (unsigned char ch : s) {
+    if (ch == '"' || ch == '\\') {
+      q += '\\';
+      q += static_cast<char>(ch);
+    } else if (ch < 0x20 || ch == 0x7f || ch == '`') {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\%03o", ch);
+      q += buf;
+    } else {
+      q += static_cast<char>(ch);
+    }
   }
-  return q + "'";
+  return q + "\"";
 }
 
 std::vector<PlotJob> collect_plots(const Diagram& diagram, const DiagramSpec& spec, Diagnostics& problems) {
