@@ -196,6 +196,9 @@ Scope::Scope(const BlockConfig& config) {
   for (int i = 1; i <= n; ++i) add_input("u" + std::to_string(i));
   if (params.has("plots")) plots_ = parse_plots(params.json("plots"), config.id, plot_signals_given_);
 
+  if (!params.has("period") && params.number("offset") != 0.0)  // it would be ignored: a typo must not pass
+    throw ParamError("offset", "an offset needs a period (the time of the first of the records made every "
+                               "period); without period the scope records every major step");
   set_sample_time(params.has("period") ? discrete_sample_time(params) : SampleTime::continuous());
 }
 
@@ -273,7 +276,7 @@ void register_scope(Registry& registry) {
                      .def(0)
                      .nonnegative()
                      .unit("s")
-                     .doc("time of the first record, < period; used only with period"),
+                     .doc("time of the first record, < period; only with period (an offset > 0 without one is an error)"),
                  param("inputs", ParamType::Integer)
                      .optional()
                      .min(1)

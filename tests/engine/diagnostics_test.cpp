@@ -248,6 +248,14 @@ TEST(Diagnostics, AMisnamedScopeInputIsReportedAtItsConnectionNotAsTheLabelsCoun
             "input (1), got 2 (line 2)");
 }
 
+// u3 on a sum of two signs is not a misspelt u1: the message says how many inputs it has.
+TEST(Diagnostics, ANumberedInputBeyondTheBlocksSaysHowManyItHas) {
+  EXPECT_EQ(only(diagram(R"([{"id": "c", "type": "constant"}, {"id": "s", "type": "sum", "params": {"signs": "+-"}}])",
+                         R"([{"from": "c.y", "to": "s.u1"}, {"from": "c.y", "to": "s.u2"}, {"from": "c.y", "to": "s.u3"}])")),
+            "error[connect.unknown_port] /connections/2/to: block 's' (sum) has no input 'u3'; it has 2 numbered inputs, "
+            "as its parameters set; inputs: u1, u2 (line 3)");
+}
+
 TEST(Diagnostics, ConnectionFromAnInputSaysSo) {
   auto d = rejection(diagram(R"([{"id": "c", "type": "constant"}, {"id": "k", "type": "gain"}, {"id": "k2", "type": "gain"}])",
                              R"([{"from": "c.y", "to": "k.u"}, {"from": "k.u", "to": "k2.u"}])"));

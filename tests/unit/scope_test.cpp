@@ -120,6 +120,16 @@ TEST(Scope, RejectsAnOffsetOfAWholePeriod) {
                   "param.value", "/blocks/1/params/offset");
 }
 
+// An offset without a period would be ignored (the scope records every major step): refused.
+TEST(Scope, RejectsAnOffsetWithoutAPeriod) {
+  const std::string message = expect_rejected(diagram(R"([
+      {"id": "a", "type": "constant"},
+      {"id": "log", "type": "scope", "params": {"offset": 0.1}}])",
+                                                      R"([{"from": "a.y", "to": "log.u1"}])"),
+                                              "param.value", "/blocks/1/params/offset");
+  EXPECT_NE(message.find("an offset needs a period"), std::string::npos) << message;
+}
+
 // --- plots: checked when the diagram is built, each problem at the element that has it ---
 
 // A scope fed a width-2 constant (columns c.y[0], c.y[1]) with the given "plots" value.
