@@ -253,6 +253,23 @@ TEST_F(CliOutput, AnOutputFolderThatCannotBeMadeIsAnErrorBeforeTheRun) {
   EXPECT_EQ(temps(dir_), std::vector<std::string>{});
 }
 
+// A scope of 1e15 rows (every nanosecond for 11.6 days) cannot fit on any disk: refused before
+// the run starts, exit 3, with the bound, the scope and the free space named and nothing made.
+TEST_F(CliOutput, ARunWhoseCsvCannotFitOnTheDiskIsRefusedBeforeItStarts) {
+  const auto d = write("huge.json", R"({"blockflow": 1, "name": "huge", "simulation": {"t_end": 1e6},
+    "blocks": [{"id": "c", "type": "constant"}, {"id": "log", "type": "scope", "params": {"period": 1e-9}}],
+    "connections": [{"from": "c.y", "to": "log.u1"}]})");
+  std::string text;
+  EXPECT_EQ(run_cli("run " + d + " --out " + (dir_ / "out").string(), &text), 3) << text;
+  // 1e15 + 1 rows of 2 columns, 2 bytes a value at least: 4e15 bytes = 4e6 GB.
+  EXPECT_NE(text.find("error[output.space] the scopes' CSV files would take at least 4e+06 GB (scope 'log': 1e+15 rows "
+                      "of 2 columns), and "),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("nothing was run"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
 // Documented and kept: a run that fails midway replaces the CSVs with the rows of its finished
 // steps and writes summary.json with "completed": false; no temporary file is left.
 TEST_F(CliOutput, ARunThatFailsMidwayKeepsItsFinishedRowsOverThePreviousRun) {

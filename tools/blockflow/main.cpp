@@ -208,6 +208,56 @@ std::string seconds_text(double s) {
   return buf;
 }
 
+// The scopes' CSVs need at least this many bytes: a scope with a period records
+// floor((t_end - offset) / period) + 1 rows, one at every major step at least t_end / max_step
+// + 1 (no step is longer than max_step), and each value takes at least 2 bytes (a digit and a
+// separator). A run whose files cannot fit in the output folder's file system is refused before
+// it starts: a scope of 1e15 rows would fill the disk for days and then fail. A bound from
+// below, so that no run that fits is refused; one that fits the bound but not the disk fails
+// when the disk is full (output.io), with nothing replaced.
+void check_output_space(const bf::Diagram& d, const bf::SimulationSettings& s, const std::filesystem::path& out) {
+  double total = 0.0, biggest = 0.0, biggest_rows = 0.0;
+  const bf::Recorder* big = nullptr;
+  for (const auto& r : d.recorders()) {
+    const int rate = d.rate_of(r.block);
+    double rows = 0.0;
+    if (rate >= 0) {
+      const bf::Rate& R = d.rates()[static_cast<std::size_t>(rate)];
+      rows = R.offset > s.t_end ? 0.0 : std::floor((s.t_end - R.offset) / R.period) + 1.0;
+    } else if (rate == bf::kRateContinuous) {
+      rows = std::floor(s.t_end / s.max_step) + 1.0;
+    }
+    const double bytes = rows * 2.0 * static_cast<double>(r.columns.size() + 1);
+    total += bytes;
+    if (bytes > biggest) {
+      biggest = bytes;
+      biggest_rows = rows;
+      big = &r;
+    }
+  }
+  if (big == nullptr) return;
+  std::filesystem::path at = std::filesystem::absolute(out);  // the folder may not exist yet
+  std::error_code ec;
+  while (!std::filesystem::exists(at, ec) && at.has_relative_path()) at = at.parent_path();
+  const std::filesystem::space_info space = std::filesystem::space(at, ec);
+  // A file system of no capacity (/proc) is no disk: that the folder cannot be made there is
+  // output.io's to report.
+  if (ec || space.capacity == 0 || static_cast<double>(space.available) >= total) return;
+  const auto bytes_text = [](double b) {
+    char buf[64];
+    if (b < 1e9) std::snprintf(buf, sizeof buf, "%.3g MB", b / 1e6);
+    else std::snprintf(buf, sizeof buf, "%.3g GB", b / 1e9);
+    return std::string(buf);
+  };
+  char rows_text[64];
+  std::snprintf(rows_text, sizeof rows_text, "%.4g", biggest_rows);
+  throw bf::RunError("output.space",
+                     "the scopes' CSV files would take at least " + bytes_text(total) + " (scope '" + big->id + "': " +
+                         rows_text + " rows of " + std::to_string(big->columns.size() + 1) + " columns), and " +
+                         at.string() + " has " + bytes_text(static_cast<double>(space.available)) +
+                         " free; shorten t_end, give the scope a longer period, or record fewer signals");
+}
+
 int cmd_run(const Common& c, const std::string& out_opt, bool quiet, bool no_plots) {
   Blocks blocks(c.plugins);
   bf::DiagramSpec spec;
@@ -248,6 +298,7 @@ int cmd_run(const Common& c, const std::string& out_opt, bool quiet, bool no_plo
   try {
     // The folder's lock first, then what a killed run left, then this run's files. A folder
     // that cannot be made or locked for another reason is csv.open's to report.
+    check_output_space(*diagram, sim->settings(), out);
     std::error_code made;
     std::filesystem::create_directories(out, made);
     if (std::filesystem::is_directory(out, made)) {
