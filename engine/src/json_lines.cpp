@@ -33,7 +33,8 @@ JsonLines::JsonLines(const std::string& text, int max_depth) {
     return p;
   };
   auto record = [&]() {
-    if (static_cast<int>(stack.size()) <= max_depth) lines_.emplace(pointer(), line);
+    const int depth = static_cast<int>(stack.size());
+    if (depth <= max_depth || (depth <= max_depth + kMemberDepth && stack.back().object)) lines_.emplace(pointer(), line);
   };
   const std::size_t n = text.size();
   for (std::size_t i = 0; i < n; ++i) {

@@ -11,8 +11,11 @@ namespace blockflow::detail {
 class JsonLines {
  public:
   JsonLines() = default;
-  // Records values down to `max_depth` levels (a pointer like /blocks/3/params/Ra is depth 4).
+  // Records values down to `max_depth` levels (a pointer like /blocks/3/params/Ra is depth 4),
+  // and members of objects kMemberDepth levels further (/blocks/3/params/plots/0/to): the
+  // elements of deeper arrays (a matrix's numbers, as many as the file is long) are not.
   JsonLines(const std::string& text, int max_depth);
+  static constexpr int kMemberDepth = 3;
   // Line of the value at `pointer`, or of its nearest recorded parent; 0 when unknown.
   int line(const std::string& pointer) const;
   // The deepest nesting of arrays and objects, and the line where it was first reached.

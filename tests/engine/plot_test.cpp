@@ -460,6 +460,13 @@ TEST_F(Plots, ABadPlotIsRefusedWithItsPointerAndNothingIsWritten) {
             std::string::npos)
       << said;
   EXPECT_FALSE(fs::exists(out()));
+  // The line is that of the key, also when the plot spans several lines (it was the plots').
+  const auto spread = diagram("[{\"file\": \"zoom.png\",\n\"from\": 0.8,\n\"to\": 0.2}]");
+  EXPECT_EQ(run_cli("validate " + spread, &said), 2);
+  EXPECT_NE(said.find("/blocks/2/params/plots/0/to: block 'log' (scope) parameter 'plots/0/to': expected to > from "
+                      "(0.8 s), got 0.2 s (line 8)"),
+            std::string::npos)
+      << said;
   const auto bad_from = diagram(R"([{"file": "log.png", "from": "0.8"}])");
   EXPECT_EQ(run_cli("validate " + bad_from, &said), 2);
   EXPECT_NE(said.find("error[param.type] /blocks/2/params/plots/0/from: block 'log' (scope) parameter 'plots/0/from': "
