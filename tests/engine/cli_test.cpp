@@ -148,6 +148,12 @@ TEST_F(Cli, UsageErrorsAreListedLikeEveryOtherProblem) {
   EXPECT_EQ(run_cli("--t-end 2 run x.json", &out), 2) << out;
   EXPECT_EQ(out.find("unknown command"), std::string::npos) << out;
   EXPECT_NE(out.find("--t-end"), std::string::npos) << out;
+  // An unknown option in the command's place is named (CLI11 said only that a command is required).
+  EXPECT_EQ(run_cli("--bogus", &out), 2) << out;
+  EXPECT_NE(out.find("error[cli.usage] unknown option '--bogus' before the command"), std::string::npos) << out;
+  // `blocks ''` is not `blocks` (the list of every type).
+  EXPECT_EQ(run_cli("blocks ''", &out), 2) << out;
+  EXPECT_NE(out.find("error[cli.usage] type: expected a block type, got ''"), std::string::npos) << out;
 }
 
 // The one-line list shows each type's first sentence whole: an abbreviation such as "eq." does

@@ -678,7 +678,7 @@ int main(int argc, char** argv) {
   add_common(validate, val_c);
   std::string type;
   auto* blocks = app.add_subcommand("blocks", "list the block types, or describe one");
-  blocks->add_option("type", type, "block type");
+  blocks->add_option("type", type, "block type")->check(bf::cli::non_empty("a block type"));
   bool markdown = false;
   blocks->add_flag("--markdown", markdown, "print the whole block reference as Markdown (docs/blocks.md)");
   std::vector<std::string> blocks_plugins;
@@ -714,6 +714,12 @@ int main(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) {
       const std::string word = argv[i];
       if (word == "-v" || word == "--verbose") continue;
+      if (!word.empty() && word[0] == '-' && message == "A subcommand is required") {
+        // `blockflow --bogus`: the option before any command is the mistake to name.
+        message = "unknown option '" + bf::printable_text(word) + "' before the command; the options there are -h, --help, "
+                  "--version, -v, --verbose";
+        break;
+      }
       if (word.empty() || word[0] == '-') break;
       std::string names;
       bool known = false;
