@@ -22,8 +22,14 @@ namespace blockflow {
 // chunk of its own. A chunk is freed when its last object is, unless it is the current one.
 // Under AddressSanitizer blocks come from the general heap, so that it checks them.
 namespace {
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(__SANITIZE_ADDRESS__)  // GCC
+constexpr bool kArena = false;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)  // clang (the fuzzer's build)
+constexpr bool kArena = false;
+#else
 constexpr bool kArena = true;
+#endif
 #else
 constexpr bool kArena = true;
 #endif

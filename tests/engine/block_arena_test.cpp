@@ -12,6 +12,19 @@
 
 #include "blockflow/block.h"
 
+// Under AddressSanitizer (GCC says so with __SANITIZE_ADDRESS__, clang with __has_feature) the
+// arena is off, as in engine/src/block.cpp.
+#if defined(__SANITIZE_ADDRESS__)
+#define BLOCKFLOW_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define BLOCKFLOW_TEST_ASAN 1
+#endif
+#endif
+#ifndef BLOCKFLOW_TEST_ASAN
+#define BLOCKFLOW_TEST_ASAN 0
+#endif
+
 namespace blockflow {
 namespace {
 
@@ -45,7 +58,7 @@ class Throws final : public Block {
 std::uintptr_t address(const void* p) { return reinterpret_cast<std::uintptr_t>(p); }
 
 TEST(BlockArena, BlocksMadeOneAfterAnotherLieNextToEachOther) {
-#if defined(__SANITIZE_ADDRESS__)
+#if BLOCKFLOW_TEST_ASAN
   GTEST_SKIP() << "under AddressSanitizer blocks come from the general heap, so that it checks them";
 #endif
   // Each constructor allocates its declarations in between; the blocks are still adjacent:
