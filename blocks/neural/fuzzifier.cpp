@@ -21,6 +21,12 @@ Fuzzifier::Fuzzifier(const Params& p) : sigma_(p.number("sigma")) {
       if (c(j) == c(i)) throw ParamError("centers", "expected distinct centers, got " + num(c(i)) + " twice");
     centers_.push_back(c(i));
   }
+  // The memberships divide by differences of centers (and of v and a center): a span that
+  // overflows to infinity would give silently wrong weights.
+  const auto [lo, hi] = std::minmax_element(centers_.begin(), centers_.end());
+  if (!std::isfinite(*hi - *lo))
+    throw ParamError("centers", "expected centers less than 1.8e308 apart (their differences are divided by), got " +
+                                    num(*lo) + " and " + num(*hi));
   order_.resize(centers_.size());
   std::iota(order_.begin(), order_.end(), 0);
   std::sort(order_.begin(), order_.end(), [&](int a, int b) { return centers_[a] < centers_[b]; });

@@ -54,6 +54,11 @@ TEST(Fuzzifier, RejectsRepeatedCentersAndUnknownShapes) {
   EXPECT_NE(expect_rejected(fuzz(0, R"({"centers": [1, 1]})"), "param.value", "/params/centers").find("distinct"),
             std::string::npos);
   expect_rejected(fuzz(0, R"({"membership": "bell"})"), "param.type", "/params/membership");
+  // ±1.7e308 are finite, but 1.7e308 - (-1.7e308) is not: v = 0 would weigh them 0 and 1, not 1/2 each.
+  EXPECT_NE(expect_rejected(fuzz(0, R"({"membership": "triangular", "centers": [-1.7e308, 1.7e308]})"), "param.value",
+                            "/params/centers")
+                .find("expected centers less than 1.8e308 apart"),
+            std::string::npos);
 }
 
 std::string consts(const std::string& extra_blocks, const std::string& conns) {
