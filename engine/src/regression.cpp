@@ -188,19 +188,35 @@ Table read_csv_table(const std::filesystem::path& path) {
       if (ch == ',') {
         out.push_back(cur);
         cur.clear();
-      } else if (ch != '\r') {
+      } else {
         cur += ch;
       }
     }
     out.push_back(cur);
     return out;
   };
-  if (!std::getline(in, line)) throw std::runtime_error(path.string() + ": empty file");
+  // A cell as a message shows it: printable (a NUL, an escape sequence, bytes that are not
+  // UTF-8 escaped) and at most 40 characters of it.
+  const auto shown = [](const std::string& c) {
+    const std::string p = printable_text(c.size() > 40 ? c.substr(0, 40) : c);
+    return "\"" + p + (c.size() > 40 ? "\" (" + std::to_string(c.size()) + " characters)" : "\"");
+  };
+  // A line's end is "\n" or "\r\n"; a "\r" anywhere else is part of a cell (and no number).
+  const auto next_line = [&](std::string& l) {
+    if (!std::getline(in, l)) return false;
+    if (!l.empty() && l.back() == '\r') l.pop_back();
+    return true;
+  };
+  if (!next_line(line)) throw std::runtime_error(path.string() + ": empty file");
   ++n;
+  if (line.rfind("\xEF\xBB\xBF", 0) == 0)
+    throw std::runtime_error(path.string() + ":1: the file starts with a byte order mark (EF BB BF); a golden is plain "
+                                             "UTF-8 text whose header starts with \"t\"");
   auto header = split(line);
-  if (header.empty() || header[0] != "t") throw std::runtime_error(path.string() + ":1: the header must start with \"t\"");
+  if (header.empty() || header[0] != "t")
+    throw std::runtime_error(path.string() + ":1: the header must start with \"t\", got " + shown(header.empty() ? "" : header[0]));
   t.columns.assign(header.begin() + 1, header.end());
-  while (std::getline(in, line)) {
+  while (next_line(line)) {
     ++n;
     if (line.empty()) continue;
     auto cells = split(line);
@@ -211,8 +227,12 @@ Table read_csv_table(const std::filesystem::path& path) {
     for (std::size_t i = 0; i < cells.size(); ++i) {
       const std::string& c = cells[i];
       auto r = std::from_chars(c.data(), c.data() + c.size(), row[i]);
+      const std::string where = path.string() + ":" + std::to_string(n) + ": column " + std::to_string(i + 1) + " (" +
+                                printable_text(header[i].substr(0, 40)) + ")";
       if (r.ec != std::errc() || r.ptr != c.data() + c.size())
-        throw std::runtime_error(path.string() + ":" + std::to_string(n) + ": \"" + c + "\" is not a number");
+        throw std::runtime_error(where + ": " + shown(c) + " is not a number");
+      if (!std::isfinite(row[i]))  // a run stops at a NaN or an infinity: it never records one
+        throw std::runtime_error(where + ": " + shown(c) + " is not a finite number; a run never records one");
     }
     t.t.push_back(row[0]);
     t.rows.emplace_back(row.begin() + 1, row.end());
@@ -220,11 +240,21 @@ Table read_csv_table(const std::filesystem::path& path) {
   return t;
 }
 
-void write_csv_table(const std::filesystem::path& path, const Table& table) {
-  std::filesystem::create_directories(path.parent_path());
+void write_csv_table(const std::filesystem::path& path, const Table& table) { stage_csv_table(path, table)->rename(); }
+
+std::unique_ptr<PendingFile> stage_csv_table(const std::filesystem::path& path, const Table& table) {
+  std::error_code made;
+  std::filesystem::create_directories(path.parent_path(), made);
+  if (made)
+    throw std::runtime_error("cannot create the folder " + path.parent_path().string() + " for " +
+                             path.filename().string() + ": " + made.message() +
+                             (made == std::errc::not_a_directory || made == std::errc::file_exists
+                                  ? " (a file stands where a folder on the way is needed)"
+                                  : ""));
   // Through a new temporary file of this process and a rename (observer.h), as a run's CSVs.
-  PendingFile file(path);
-  file.open(1 << 16);
+  auto staged = std::make_unique<PendingFile>(path);
+  PendingFile& file = *staged;
+  file.open(1 << 16);  // throws RunError (a std::runtime_error) naming the file
   std::string line = "t";
   for (const auto& c : table.columns) line += "," + c;
   line += "\n";
@@ -239,7 +269,7 @@ void write_csv_table(const std::filesystem::path& path, const Table& table) {
     file.discard();
     throw std::runtime_error("cannot write " + file.temp_path().string() + ": " + os_reason(err));
   }
-  file.rename();
+  return staged;
 }
 
 Table table_from_trace(const MemoryRecorder::Trace& trace, long long every) {

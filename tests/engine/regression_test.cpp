@@ -10,6 +10,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "support/test_util.h"
 
 namespace blockflow::testing {
@@ -539,6 +541,97 @@ TEST_F(RegressionCli, RunsAreBitIdenticalAcrossRunsAndJobs) {
     sb << b.rdbuf();
     EXPECT_EQ(sa.str(), sb.str());
   }
+}
+
+}  // namespace
+}  // namespace blockflow::testing
+
+namespace blockflow::testing {
+namespace {
+
+// A folder with a symbolic link that loops (self -> self) beside a diagram: the link is no
+// diagram, the diagram is tested (the walk used to stop at the link with an internal error).
+TEST_F(RegressionCli, ASymbolicLinkThatLoopsInAFolderIsSkipped) {
+  ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
+  fs::create_symlink("self", dir_ / "self");
+  std::string out;
+  EXPECT_EQ(run_cli("test " + dir_.string(), &out), 0) << out;
+  EXPECT_NE(out.find("PASS " + diagram()), std::string::npos) << out;
+}
+
+// A golden whose cell is not a finite number is damaged (a run never records NaN or infinity):
+// it fails, naming the file, the line, the column and the cell; the time column too.
+TEST_F(RegressionCli, AGoldenWithANonFiniteCellFailsNamingItsPlace) {
+  ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
+  const fs::path golden = dir_ / "expected" / "lag" / "log.csv";
+  std::ifstream in(golden);
+  std::string header, first, rest;
+  std::getline(in, header);
+  std::getline(in, first);
+  std::ostringstream tail;
+  tail << in.rdbuf();
+  in.close();
+  for (const std::string cell : {"nan", "inf", "-inf"}) {
+    std::ofstream(golden) << header << "\n" << cell << first.substr(first.find(',')) << "\n" << tail.str();
+    std::string out;
+    EXPECT_EQ(run_cli("test " + diagram(), &out), 1) << out;
+    EXPECT_NE(out.find(golden.string() + ":2: column 1 (t): \"" + cell + "\" is not a finite number; a run never records one"),
+              std::string::npos)
+        << out;
+  }
+  std::ofstream(golden) << header << "\n" << "0,\x1b[31mred" << first.substr(first.rfind(',')) << "\n" << tail.str();
+  std::string out;
+  EXPECT_EQ(run_cli("test " + diagram(), &out), 1) << out;
+  EXPECT_NE(out.find(":2: column 2 ("), std::string::npos) << out;
+  EXPECT_EQ(out.find('\x1b'), std::string::npos) << out;  // an escape sequence is shown escaped, not sent to the terminal
+}
+
+// `--update` writes every golden of a diagram before it replaces any: when the second cannot be
+// written (a folder stands where it goes), the first is not replaced either, and the diagram
+// counts as failed, not also as updated.
+TEST_F(RegressionCli, AnUpdateThatCannotWriteOneGoldenReplacesNone) {
+  write(R"({"blockflow": 1, "name": "two", "simulation": {"t_end": 0.1, "solver": "rk4", "max_step": 0.01},
+    "blocks": [{"id": "c", "type": "constant", "params": {"value": 1}},
+               {"id": "a", "type": "scope", "params": {"period": 0.01}},
+               {"id": "b", "type": "scope", "params": {"period": 0.01}}],
+    "connections": [{"from": "c.y", "to": "a.u1"}, {"from": "c.y", "to": "b.u1"}]})");
+  ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
+  const fs::path a = dir_ / "expected" / "lag" / "a.csv", b = dir_ / "expected" / "lag" / "b.csv";
+  std::ifstream ia(a);
+  std::ostringstream before;
+  before << ia.rdbuf();
+  fs::remove(b);
+  fs::create_directories(b);  // b.csv is now a folder
+  std::string out;
+  write(R"({"blockflow": 1, "name": "two", "simulation": {"t_end": 0.1, "solver": "rk4", "max_step": 0.01},
+    "blocks": [{"id": "c", "type": "constant", "params": {"value": 2}},
+               {"id": "a", "type": "scope", "params": {"period": 0.01}},
+               {"id": "b", "type": "scope", "params": {"period": 0.01}}],
+    "connections": [{"from": "c.y", "to": "a.u1"}, {"from": "c.y", "to": "b.u1"}]})");
+  EXPECT_EQ(run_cli("test --update " + diagram(), &out), 1) << out;
+  EXPECT_NE(out.find("(not updated: a golden cannot be written; no golden was replaced)"), std::string::npos) << out;
+  EXPECT_NE(out.find("blockflow test: 1 diagram, 0 updated, 0 unchanged, 1 failed"), std::string::npos) << out;
+  std::ifstream ia2(a);
+  std::ostringstream after;
+  after << ia2.rdbuf();
+  EXPECT_EQ(after.str(), before.str());  // a.csv still holds k = 1
+  for (const auto& e : fs::directory_iterator(a.parent_path()))
+    EXPECT_NE(e.path().extension(), ".tmp") << e.path();
+}
+
+// The temporary file of a `test --update` killed while it wrote (a process that no longer
+// exists) is removed by the next update; a live process's is left alone.
+TEST_F(RegressionCli, TheNextUpdateRemovesTheTemporaryFilesOfAKilledOne) {
+  ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
+  const fs::path folder = dir_ / "expected" / "lag";
+  // pid_max is at most 2^22 on Linux: 9999999 names no process; this test's own pid is alive.
+  std::ofstream(folder / "log.csv.9999999.tmp") << "t,y\n0,";
+  const std::string live = "log.csv." + std::to_string(::getpid()) + ".tmp";
+  std::ofstream(folder / live) << "t,y\n0,";
+  std::string out;
+  ASSERT_EQ(run_cli("test --update -q " + diagram(), &out), 0) << out;
+  EXPECT_FALSE(fs::exists(folder / "log.csv.9999999.tmp"));
+  EXPECT_TRUE(fs::exists(folder / live));
 }
 
 }  // namespace

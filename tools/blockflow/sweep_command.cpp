@@ -36,7 +36,11 @@ std::pair<std::string, std::vector<nlohmann::json>> parse_values(const std::stri
     throw DiagramError("cli.sweep", "--values", "expected NAME=V1,V2,... or NAME=A..B, got \"" + text + "\"");
   const std::string name = text.substr(0, eq), list = text.substr(eq + 1);
   std::vector<nlohmann::json> values;
-  if (const auto dots = list.find(".."); dots != std::string::npos) {
+  // A range is one A..B: values with ".." in a list ("../a,../b", a string "\"tan..gent\"") are
+  // a list, which has a comma or a quote.
+  const auto dots = list.find("..");
+  const bool range = dots != std::string::npos && list.find_first_of(",\"[{") == std::string::npos;
+  if (range) {
     // Whole numbers only ("1e3", "nan", "inf" and "2.5" are not), each within long long; the
     // count b - a + 1 is computed in unsigned arithmetic, which cannot overflow when a <= b.
     constexpr unsigned long long kMaxValues = 100000;
@@ -164,6 +168,11 @@ void add_sweep_command(CLI::App& app, SweepOptions& o) {
 
 int run_sweep_command(const SweepOptions& o) {
   const auto [name, values] = parse_values(o.values);
+  // --t-end would override the swept t_end in every run, and the rows would be labelled with
+  // values none of them ran.
+  if (o.t_end && name == "simulation.t_end")
+    throw DiagramError("cli.sweep", "--t-end",
+                       "--t-end and --values simulation.t_end both set t_end; give one of them");
   // The first run also validates the diagram: a bad file is reported once, exit 2.
   std::vector<RunOutcome> out(values.size());
   out[0] = run_one(o, name, values[0]);
@@ -232,7 +241,9 @@ int run_sweep_command(const SweepOptions& o) {
       for (const auto& [k, v] : *agg) m[k] = std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
       j[agg == &mean ? "mean" : "worst"] = m;
     }
-    std::printf("%s\n", j.dump(2).c_str());
+    // A diagram path or an error message need not be UTF-8 (a file name is bytes): the JSON
+    // has U+FFFD for what is not.
+    std::printf("%s\n", j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace).c_str());
     return all_ok ? 0 : 3;
   }
   std::map<std::string, int> width;

@@ -3,15 +3,21 @@
 #include <algorithm>
 #include <atomic>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <thread>
+
+#include <signal.h>
 
 #include <nlohmann/json.hpp>
 
 #include "blockflow/diagram_builder.h"
+#include "blockflow/errors.h"
+#include "blockflow/observer.h"
 #include "blockflow/plugin_loader.h"
 #include "blockflow/regression.h"
 #include "blockflow/registry.h"
@@ -118,15 +124,21 @@ std::vector<fs::path> collect(const std::vector<std::string>& paths, std::vector
       for (auto it = fs::recursive_directory_iterator(p, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
         // Hidden entries are an editor's or a tool's; golden folders, and the output folders of
         // runs (a summary.json in them), hold no diagrams.
+        // The forms with an error code: an entry whose status cannot be read (a symbolic link
+        // that loops, a file deleted meanwhile) is not a diagram, not a reason to stop.
         std::error_code probe;
         const std::string name = it->path().filename().string();
-        if (it->is_directory() &&
+        if (it->is_directory(probe) &&
             (name.front() == '.' || name == "expected" || fs::exists(it->path() / "summary.json", probe))) {
           it.disable_recursion_pending();
           continue;
         }
-        if (name.front() == '.' || !it->is_regular_file() || it->path().extension() != ".json") continue;
+        if (name.front() == '.' || !it->is_regular_file(probe) || it->path().extension() != ".json") continue;
         (json_kind(it->path()) == JsonKind::diagram ? found : others).push_back(it->path());
+      }
+      if (ec) {  // the walk itself stopped: the diagrams after that point would go untested
+        error = "error[file.read] " + p + ": cannot read the folder: " + ec.message();
+        return {};
       }
       std::sort(found.begin(), found.end());
       std::sort(others.begin(), others.end());
@@ -139,6 +151,28 @@ std::vector<fs::path> collect(const std::vector<std::string>& paths, std::vector
     }
   }
   return out;
+}
+
+// Temporary files "<golden>.<pid>.tmp" (or "<pid>-<n>") of a `test --update` that was killed
+// while it wrote them: removed when that process no longer exists (kill(pid, 0) says so), so
+// that a run still writing beside this one keeps its own.
+void remove_dead_temps(const fs::path& golden) {
+  const std::string prefix = golden.filename().string() + ".";
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(golden.parent_path(), ec)) {
+    const std::string f = e.path().filename().string();
+    if (f.size() <= prefix.size() + 4 || f.compare(0, prefix.size(), prefix) != 0 || f.compare(f.size() - 4, 4, ".tmp") != 0)
+      continue;
+    const std::string mid = f.substr(prefix.size(), f.size() - prefix.size() - 4);
+    const std::string pid_text = mid.substr(0, mid.find('-'));
+    if (pid_text.empty() || pid_text.size() > 9 || pid_text.find_first_not_of("0123456789") != std::string::npos) continue;
+    const std::string rest = mid.size() > pid_text.size() ? mid.substr(pid_text.size() + 1) : "";
+    if (rest.find_first_not_of("0123456789") != std::string::npos || (mid.size() > pid_text.size() && rest.empty())) continue;
+    const long pid = std::stol(pid_text);
+    std::error_code rm;
+    if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH && e.is_regular_file(rm) && !e.is_symlink(rm))
+      fs::remove(e.path(), rm);
+  }
 }
 
 // A per-signal tolerance must name a recorded column: a typo must not be silently ignored.
@@ -192,7 +226,14 @@ Outcome test_one(const fs::path& file, bool update) {
         o.text = "FAIL " + label + " (not updated: the test settings are wrong)\n" + body;
         return o;
       }
+      // Every golden is written to a temporary file first, and only when all are complete are
+      // they renamed in: a golden that cannot be written replaces none of the others.
       std::vector<std::string> kept;
+      std::vector<std::unique_ptr<PendingFile>> staged;
+      for (const auto& trace : rec.traces()) {
+        const fs::path golden = config.golden_dir / (trace.id + ".csv");
+        remove_dead_temps(golden);
+      }
       for (const auto& trace : rec.traces()) {
         const fs::path golden = config.golden_dir / (trace.id + ".csv");
         Table actual = table_from_trace(trace, config.every);
@@ -221,10 +262,27 @@ Outcome test_one(const fs::path& file, bool update) {
             what = "rewritten (the old file could not be read)";
           }
         }
-        if (what != "unchanged") write_csv_table(golden, actual);
+        if (what != "unchanged") {
+          try {
+            staged.push_back(stage_csv_table(golden, actual));
+          } catch (const std::exception& e) {  // the staged ones are removed with `staged`
+            o.text = "FAIL " + label + " (not updated: a golden cannot be written; no golden was replaced)\n  " +
+                     printable_text(e.what()) + "\n";
+            return o;
+          }
+        }
         o.changed = o.changed || what != "unchanged";
         kept.push_back(golden.filename().string());
         body += "  " + what + " " + golden.string() + " (" + std::to_string(actual.t.size()) + " rows)\n" + changes;
+      }
+      for (std::size_t i = 0; i < staged.size(); ++i) {
+        try {
+          staged[i]->rename();
+        } catch (const std::exception& e) {  // a file that cannot be replaced though it could be written
+          o.text = "FAIL " + label + " (" + std::to_string(i) + " of " + std::to_string(staged.size()) +
+                   " changed goldens replaced before this one could not be)\n  " + printable_text(e.what()) + "\n";
+          return o;
+        }
       }
       // Other CSV files in the folder are named, never removed: the folder may be shared, or
       // hold the user's own files ("golden": "."), and a comparison never reads them.
@@ -321,10 +379,10 @@ int run_test_command(const TestOptions& options) {
   for (int k = 1; k < n; ++k) pool.emplace_back(worker);
   worker();
   for (auto& t : pool) t.join();
-  std::size_t failed = 0, changed = 0;
+  std::size_t failed = 0, changed = 0;  // a failed diagram counts as failed, whatever it changed
   for (const auto& o : outcomes) {
     if (!o.ok) ++failed;
-    if (o.changed) ++changed;
+    else if (o.changed) ++changed;
     if (!o.ok || !options.quiet) std::fputs(o.text.c_str(), stdout);
   }
   const std::string skips = skipped.empty() ? "" : "; " + skipped_text;

@@ -8,6 +8,7 @@
 // Goldens are plain CSV files, one per scope, in the scope CSV format (header "t,<columns>",
 // shortest round-trip numbers: exact and diff-friendly).
 #include <filesystem>
+#include <memory>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -49,8 +50,15 @@ struct Table {
   std::vector<double> t;
   std::vector<std::vector<double>> rows;
 };
-Table read_csv_table(const std::filesystem::path& path);  // throws std::runtime_error with the line
+// Throws std::runtime_error naming the file, the line and the column: a header that is not
+// "t,...", a row of another length, a cell that is not a finite number (a run never records
+// NaN or infinity, so a golden that has one is damaged).
+Table read_csv_table(const std::filesystem::path& path);
 void write_csv_table(const std::filesystem::path& path, const Table& table);  // atomically
+// The same written into a temporary file beside `path` and left there, complete: rename() puts
+// it in place, and destroying it unrenamed removes it (observer.h). Throws std::runtime_error
+// (with nothing left on disk) when the folder cannot be made or the file written.
+std::unique_ptr<PendingFile> stage_csv_table(const std::filesystem::path& path, const Table& table);
 Table table_from_trace(const MemoryRecorder::Trace& trace, long long every);
 
 // One signal's comparison.
