@@ -34,10 +34,13 @@ Fuzzifier::Fuzzifier(const Params& p) : sigma_(p.number("sigma")) {
   add_output("w", static_cast<int>(centers_.size()));
 }
 
+// Distances halved: v − c overflows for a v far outside the centers (1e308 against −9e307),
+// v / 2 − c / 2 cannot, and halving keeps their order.
 int Fuzzifier::nearest(double v) const {
   int best = 0;
+  const auto distance = [&](int i) { return std::fabs(0.5 * v - 0.5 * centers_[i]); };
   for (int i = 1; i < static_cast<int>(centers_.size()); ++i)
-    if (std::fabs(v - centers_[i]) < std::fabs(v - centers_[best])) best = i;
+    if (distance(i) < distance(best)) best = i;
   return best;
 }
 

@@ -6,6 +6,7 @@
 #include <limits>
 #include <mutex>
 #include <new>
+#include <unordered_set>
 
 #include "blockflow/errors.h"
 
@@ -70,11 +71,20 @@ class BlockArena {
     return current_ + at;
   }
 
-  void deallocate(void* p) noexcept {
+  // A pointer the arena did not hand out (a block type with its own operator new but not its
+  // own operator delete, whose memory then comes here) goes back to the general heap.
+  void deallocate(void* p, std::size_t align) noexcept {
     if (p == nullptr) return;
-    const std::lock_guard<std::mutex> lock(mutex_);
     char* chunk = chunk_of(p);
-    if (--header(chunk)->live == 0 && chunk != current_) std::free(chunk);
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      if (chunks_.count(chunk) != 0) {
+        if (--header(chunk)->live == 0 && chunk != current_) free_chunk(chunk);
+        return;
+      }
+    }
+    if (align > kMinAlign) ::operator delete(p, std::align_val_t(align));
+    else ::operator delete(p);
   }
 
  private:
@@ -82,18 +92,29 @@ class BlockArena {
   static char* chunk_of(void* p) {
     return reinterpret_cast<char*>(reinterpret_cast<std::uintptr_t>(p) & ~std::uintptr_t{kChunkBytes - 1});
   }
-  static char* new_chunk(std::size_t bytes) {
+  char* new_chunk(std::size_t bytes) {
     void* chunk = std::aligned_alloc(kChunkBytes, bytes);
     if (chunk == nullptr) throw std::bad_alloc();
+    try {
+      chunks_.insert(static_cast<char*>(chunk));
+    } catch (...) {
+      std::free(chunk);
+      throw;
+    }
     new (chunk) ChunkHeader();
     return static_cast<char*>(chunk);
   }
+  void free_chunk(char* chunk) {
+    chunks_.erase(chunk);
+    std::free(chunk);
+  }
   void retire_current() {
-    if (current_ != nullptr && header(current_)->live == 0) std::free(current_);
+    if (current_ != nullptr && header(current_)->live == 0) free_chunk(current_);
     current_ = nullptr;
   }
 
   std::mutex mutex_;
+  std::unordered_set<char*> chunks_;  // every chunk allocated and not freed
   char* current_ = nullptr;  // the chunk small objects come from
   std::size_t used_ = 0;     // bytes of it in use, header included
 };
@@ -115,14 +136,30 @@ void* Block::operator new(std::size_t size, std::align_val_t align) {
   return arena().allocate(size, static_cast<std::size_t>(align));
 }
 
+void* Block::operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  try {
+    return operator new(size);
+  } catch (...) {
+    return nullptr;
+  }
+}
+
+void* Block::operator new(std::size_t size, std::align_val_t align, const std::nothrow_t&) noexcept {
+  try {
+    return operator new(size, align);
+  } catch (...) {
+    return nullptr;
+  }
+}
+
 void Block::operator delete(void* p) noexcept {
   if constexpr (!kArena) return ::operator delete(p);
-  arena().deallocate(p);
+  arena().deallocate(p, kMinAlign);
 }
 
 void Block::operator delete(void* p, std::align_val_t align) noexcept {
   if constexpr (!kArena) return ::operator delete(p, align);
-  arena().deallocate(p);
+  arena().deallocate(p, static_cast<std::size_t>(align));
 }
 
 void Block::initialize(Vector x0, Vector xd0) const {

@@ -264,7 +264,7 @@ class Loader {
                 "block ids are identifiers (a letter or '_', then letters, digits, '_'; at most 128), got " + b["id"].dump());
             ok = false;
           } else if (auto [it, inserted] = ids.emplace(bs.id, ptr); !inserted) {
-            add("block.duplicate_id", ptr + "/id", "block id '" + bs.id + "' is already used by " + it->second);
+            add("block.duplicate_id", ptr + "/id", "this id is already used by " + it->second);
             ok = false;
           }
         }
@@ -283,9 +283,10 @@ class Loader {
           }
         }
         // Every message about the block names it, as the builder's do.
-        if (!bs.id.empty())
+        // Not with an id refused as one (too long, control characters): its own message says so.
+        if (is_identifier(bs.id))
           diags_.prefix_since(diags_of_block, "block '" + bs.id + "'" + (bs.type.empty() ? "" : " (" + bs.type + ")") + ": ",
-                              "'" + bs.id + "'");
+                              "block '" + bs.id + "'");
         if (ok && diags_.size() == diags_before) spec.blocks.push_back(std::move(bs));
         else if (!bs.id.empty()) spec.broken_blocks.push_back(bs.id);
       }

@@ -134,6 +134,7 @@ Simulator::Simulator(const Diagram& diagram, SimulationSettings settings)
   };
   if (!(settings_.t_end > 0.0) || !std::isfinite(settings_.t_end))
     throw settings_error("/simulation/t_end", "t_end must be a finite number > 0");
+  const bool max_step_given = settings_.max_step > 0.0;
   if (settings_.max_step <= 0.0) settings_.max_step = settings_.t_end / (settings_.solver == "dopri45" ? 50.0 : 1000.0);
   if (settings_.min_step <= 0.0) settings_.min_step = 1e-12 * std::max(1.0, settings_.t_end);
   // Step counts are 64-bit integers and step times t0 + k h must stay exact: at most 1e15
@@ -142,6 +143,13 @@ Simulator::Simulator(const Diagram& diagram, SimulationSettings settings)
     throw settings_error("/simulation/max_step",
                        "max_step " + time_text(settings_.max_step) + " s makes t_end / max_step = " +
                            time_text(settings_.t_end / settings_.max_step) + " steps; at most 1e15");
+  // The fixed-step solvers count steps with 1 / max_step: below about 5.6e-309 s (a subnormal)
+  // that is infinite, and a step count from it is no number at all.
+  if (!std::isfinite(1.0 / settings_.max_step))
+    throw settings_error(max_step_given ? "/simulation/max_step" : "/simulation/t_end",
+                         "max_step " + time_text(settings_.max_step) + " s" +
+                             (max_step_given ? "" : " (t_end / 1000, or / 50 for dopri45)") +
+                             " is too short: 1 / max_step overflows; at least 1e-300 s");
   // A fixed-step plan's steps are at least max_step / 2 unless they land on a nearby event.
   short_step_ = std::min(settings_.min_step, settings_.max_step / 4);
   solver_ = make_solver(settings_);

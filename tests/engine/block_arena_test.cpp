@@ -109,6 +109,37 @@ TEST(BlockArena, AThrowingConstructorGivesItsMemoryBackAndTheArenaGoesOn) {
   EXPECT_EQ(a->value + b->value, 7.0);
 }
 
+// A block type with its own operator new but none of its own delete (a mistake C++ allows):
+// its memory reaches the arena's delete, which hands what it did not allocate to the global one.
+class OwnNew final : public Block {
+ public:
+  static void* operator new(std::size_t n) { return ::operator new(n); }
+  void output(const BlockContext&) const override {}
+  double value = 6.0;
+};
+
+// GCC sees the mismatch this test is about, and warns of it.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+TEST(BlockArena, MemoryItDidNotHandOutGoesToTheGlobalDelete) {
+  for (int i = 0; i < 1000; ++i) {
+    std::unique_ptr<Block> b(new OwnNew());
+    EXPECT_EQ(static_cast<OwnNew*>(b.get())->value, 6.0);
+  }
+  auto s = std::make_unique<Small>(1.0);  // the arena still works
+  EXPECT_EQ(s->value, 1.0);
+}
+#pragma GCC diagnostic pop
+
+TEST(BlockArena, NothrowNewWorks) {
+  std::unique_ptr<Small> s(new (std::nothrow) Small(2.0));
+  ASSERT_NE(s, nullptr);
+  EXPECT_EQ(s->value, 2.0);
+  std::unique_ptr<Aligned<64>> a(new (std::nothrow) Aligned<64>());
+  ASSERT_NE(a, nullptr);
+  EXPECT_EQ(address(&a->values) % 64, 0u);
+}
+
 TEST(BlockArena, PlacementNewStillWorks) {
   alignas(Small) unsigned char storage[sizeof(Small)];
   Small* s = new (storage) Small(5.0);

@@ -261,12 +261,23 @@ TEST_F(CliOutput, ARunWhoseCsvCannotFitOnTheDiskIsRefusedBeforeItStarts) {
     "connections": [{"from": "c.y", "to": "log.u1"}]})");
   std::string text;
   EXPECT_EQ(run_cli("run " + d + " --out " + (dir_ / "out").string(), &text), 3) << text;
-  // 1e15 + 1 rows of 2 columns, 2 bytes a value at least: 4e15 bytes = 4e6 GB.
+  // 1e15 rows (the hits before t_end) of 2 columns, 2 bytes a value at least: 4e15 bytes = 4e6 GB.
   EXPECT_NE(text.find("error[output.space] the scopes' CSV files would take at least 4e+06 GB (scope 'log': 1e+15 rows "
                       "of 2 columns), and "),
             std::string::npos)
       << text;
   EXPECT_NE(text.find("nothing was run"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+// A t_end so short that max_step (t_end / 1000) is subnormal: 1 / max_step overflows, and the
+// fixed-step solver could count no steps; refused before the run (it used to run forever).
+TEST_F(CliOutput, AMaxStepWhoseInverseOverflowsIsRefused) {
+  const auto d = write("two.json", kTwoScopes);
+  std::string text;
+  EXPECT_EQ(run_cli("run " + d + " --out " + (dir_ / "out").string() + " --t-end 1e-310", &text), 2) << text;
+  EXPECT_NE(text.find("error[sim.value] /simulation/t_end: max_step "), std::string::npos) << text;
+  EXPECT_NE(text.find("is too short: 1 / max_step overflows; at least 1e-300 s"), std::string::npos) << text;
   EXPECT_FALSE(fs::exists(dir_ / "out"));
 }
 
@@ -318,6 +329,22 @@ TEST_F(CliOutput, SweepRangesThatOverflowOrAreNotWholeNumbersAreRefused) {
   std::string text;
   EXPECT_EQ(run_cli_limited("sweep " + d + " --values 'k=-9223372036854775807..9223372036854775807'", &text), 2);
   EXPECT_NE(text.find("a sweep runs at most 100000"), std::string::npos) << text;
+}
+
+// Values with ".." in a list are a list, not a range; --t-end with a swept simulation.t_end is
+// refused (it would override every run, and the rows would be labelled with values none ran).
+TEST_F(CliOutput, SweepListsWithDotsAndTEndOverridesAreNotMisread) {
+  const auto d = write("gain_mse.json", kGainMse);
+  std::string text;
+  // Two strings: gain's k refuses the first (a number is wanted), which says they were read as a list.
+  EXPECT_EQ(run_cli_limited("sweep " + d + " --values 'k=\"1..2\",\"3..4\"'", &text), 2) << text;
+  EXPECT_EQ(text.find("expected A..B"), std::string::npos) << text;
+  EXPECT_NE(text.find("/blocks/1/params/k"), std::string::npos) << text;
+  EXPECT_NE(text.find("(in the run with k = \"1..2\" of --values)"), std::string::npos) << text;
+  EXPECT_EQ(run_cli_limited("sweep " + d + " --values simulation.t_end=0.1,0.2 --t-end 5", &text), 2) << text;
+  EXPECT_NE(text.find("error[cli.sweep] --t-end: --t-end and --values simulation.t_end both set t_end; give one of them"),
+            std::string::npos)
+      << text;
 }
 
 // A range that ends at the largest long long has as many runs as values, no more.

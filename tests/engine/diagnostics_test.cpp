@@ -207,7 +207,7 @@ TEST(Diagnostics, NaNWrittenAsAStringIsNotANumber) {
 
 TEST(Diagnostics, DuplicateId) {
   EXPECT_EQ(only(diagram(R"([{"id": "c", "type": "constant"}, {"id": "c", "type": "constant"}])", "[]")),
-            "error[block.duplicate_id] /blocks/1/id: block id 'c' is already used by /blocks/0 (line 2)");
+            "error[block.duplicate_id] /blocks/1/id: block 'c' (constant): this id is already used by /blocks/0 (line 2)");
 }
 
 // A message about a block's own fields names the block, as the builder's messages do.

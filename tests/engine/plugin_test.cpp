@@ -273,10 +273,13 @@ TEST_F(Plugins, NamesWithoutASlashComeFromBlockflowPluginPath) {
   // A diagram in a subfolder, run from the folder that has the library: the hint names that file.
   const auto d3 = write("sub/here.json", offset_diagram(R"("libhere.so")"));
   EXPECT_EQ(run_shell("cd " + dir_.string() + " && env " + env + cli + " validate " + d3, &out), 2) << out;
-  EXPECT_NE(errors(out).at(0).find("; to load " + (dir_ / "libhere.so").string() + ", give \"--plugin ./libhere.so\" or write "
-                                   "its path relative to the diagram's folder (" + (dir_ / "sub").string() + ")"),
+  EXPECT_NE(errors(out).at(0).find("; to load " + (dir_ / "libhere.so").string() +
+                                   ", write its path relative to the diagram's folder, \"../libhere.so\""),
             std::string::npos)
       << out;
+  // And that path works.
+  write("sub/here.json", offset_diagram(R"("../libhere.so")"));
+  EXPECT_EQ(run_shell("cd " + dir_.string() + " && env " + env + cli + " validate " + d3, &out), 0) << out;
   EXPECT_EQ(run_shell("env -u BLOCKFLOW_PLUGIN_PATH " + cli + " validate " + d2, &out), 2) << out;
   EXPECT_EQ(errors(out).at(0).rfind("error[plugin.not_found] /plugins/0: plugin library \"libhere.so\": not found: a name "
                                     "without a '/' is looked up in BLOCKFLOW_PLUGIN_PATH, which is not set", 0), 0u) << out;

@@ -50,6 +50,12 @@ TEST(Fuzzifier, GaussianIsNormalised) {
   EXPECT_NEAR(w[1], b / (a + b), 1e-15);
 }
 
+// Crisp: the nearest center, also for a v whose distances to the centers overflow (1e308 −
+// (−1e308) is infinite; −9e307 is the nearer).
+TEST(Fuzzifier, TheNearestCenterOfAFarAwayInputIsFound) {
+  EXPECT_EQ(first_row(fuzz(1e308, R"({"centers": [-1e308, -9e307]})")), (std::vector<double>{0.0, 1.0}));
+}
+
 TEST(Fuzzifier, RejectsRepeatedCentersAndUnknownShapes) {
   EXPECT_NE(expect_rejected(fuzz(0, R"({"centers": [1, 1]})"), "param.value", "/params/centers").find("distinct"),
             std::string::npos);

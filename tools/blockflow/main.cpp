@@ -9,6 +9,7 @@
 // Exit codes: 0 success; 2 invalid diagram or usage; 3 failure during the run.
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/vfs.h>
 #include <unistd.h>
 
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -208,13 +209,15 @@ std::string seconds_text(double s) {
   return buf;
 }
 
-// The scopes' CSVs need at least this many bytes: a scope with a period records
-// floor((t_end - offset) / period) + 1 rows, one at every major step at least t_end / max_step
-// + 1 (no step is longer than max_step), and each value takes at least 2 bytes (a digit and a
-// separator). A run whose files cannot fit in the output folder's file system is refused before
-// it starts: a scope of 1e15 rows would fill the disk for days and then fail. A bound from
-// below, so that no run that fits is refused; one that fits the bound but not the disk fails
-// when the disk is full (output.io), with nothing replaced.
+// The scopes' CSVs need at least this many bytes: a scope with a period records at least
+// floor((t_end - offset) / period) rows (its hits before t_end), one at every major step at
+// least t_end / max_step + 1 (no step is longer than max_step), and each value takes at least 2
+// bytes (a digit and a separator). A run whose files cannot fit in the output folder's file
+// system is refused before it starts: a scope of 1e15 rows would fill the disk for days and then
+// fail. A bound from below, against the space this process may use (root's reserve included for
+// root), so that no run that fits is refused; one that fits the bound but not the disk fails when
+// the disk is full (output.io), with nothing replaced. Not on btrfs, ZFS or bcachefs, which may
+// compress the files below any such bound.
 void check_output_space(const bf::Diagram& d, const bf::SimulationSettings& s, const std::filesystem::path& out) {
   double total = 0.0, biggest = 0.0, biggest_rows = 0.0;
   const bf::Recorder* big = nullptr;
@@ -223,7 +226,7 @@ void check_output_space(const bf::Diagram& d, const bf::SimulationSettings& s, c
     double rows = 0.0;
     if (rate >= 0) {
       const bf::Rate& R = d.rates()[static_cast<std::size_t>(rate)];
-      rows = R.offset > s.t_end ? 0.0 : std::floor((s.t_end - R.offset) / R.period) + 1.0;
+      rows = R.offset >= s.t_end ? 0.0 : std::floor((s.t_end - R.offset) / R.period);
     } else if (rate == bf::kRateContinuous) {
       rows = std::floor(s.t_end / s.max_step) + 1.0;
     }
@@ -239,10 +242,16 @@ void check_output_space(const bf::Diagram& d, const bf::SimulationSettings& s, c
   std::filesystem::path at = std::filesystem::absolute(out);  // the folder may not exist yet
   std::error_code ec;
   while (!std::filesystem::exists(at, ec) && at.has_relative_path()) at = at.parent_path();
+  struct statfs fs_info {};
+  if (::statfs(at.c_str(), &fs_info) != 0) return;
+  constexpr unsigned long kBtrfs = 0x9123683E, kZfs = 0x2FC12FC1, kBcachefs = 0xCA451A4E;
+  const auto type = static_cast<unsigned long>(fs_info.f_type);
+  if (type == kBtrfs || type == kZfs || type == kBcachefs) return;
   const std::filesystem::space_info space = std::filesystem::space(at, ec);
   // A file system of no capacity (/proc) is no disk: that the folder cannot be made there is
   // output.io's to report.
-  if (ec || space.capacity == 0 || static_cast<double>(space.available) >= total) return;
+  const double usable = static_cast<double>(::geteuid() == 0 ? space.free : space.available);
+  if (ec || space.capacity == 0 || usable >= total) return;
   const auto bytes_text = [](double b) {
     char buf[64];
     if (b < 1e9) std::snprintf(buf, sizeof buf, "%.3g MB", b / 1e6);
@@ -254,7 +263,7 @@ void check_output_space(const bf::Diagram& d, const bf::SimulationSettings& s, c
   throw bf::RunError("output.space",
                      "the scopes' CSV files would take at least " + bytes_text(total) + " (scope '" + big->id + "': " +
                          rows_text + " rows of " + std::to_string(big->columns.size() + 1) + " columns), and " +
-                         at.string() + " has " + bytes_text(static_cast<double>(space.available)) +
+                         at.string() + " has " + bytes_text(usable) +
                          " free; shorten t_end, give the scope a longer period, or record fewer signals");
 }
 

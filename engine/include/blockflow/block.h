@@ -121,12 +121,18 @@ class Block {
   // arena: blocks made one after another lie next to each other, instead of between the
   // allocations their constructors make, so that a step over many small blocks reads few cache
   // lines (docs/performance.md). `delete` gives it back; alignments up to 4096 bytes are honoured.
-  // Placement new works as usual, and a block type that declares its own operator new uses that.
+  // Placement and nothrow new work as usual. A block type may declare its own operator new and
+  // delete (both, as C++ wants of any such pair); memory the arena did not hand out that reaches
+  // this delete goes to the global operator delete.
   static void* operator new(std::size_t size);
   static void* operator new(std::size_t size, std::align_val_t align);
+  static void* operator new(std::size_t size, const std::nothrow_t&) noexcept;
+  static void* operator new(std::size_t size, std::align_val_t align, const std::nothrow_t&) noexcept;
   static void* operator new(std::size_t, void* where) noexcept { return where; }
   static void operator delete(void* p) noexcept;
   static void operator delete(void* p, std::align_val_t) noexcept;
+  static void operator delete(void* p, const std::nothrow_t&) noexcept { operator delete(p); }
+  static void operator delete(void* p, std::align_val_t align, const std::nothrow_t&) noexcept { operator delete(p, align); }
   static void operator delete(void*, void*) noexcept {}
 
   // --- run time (const: all changing values are in the Context) ---
