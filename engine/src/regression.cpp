@@ -23,9 +23,13 @@ std::string short_num(double v) {
   return buf;
 }
 
+// At most 20 names, each shown printable and at most 40 characters long: a golden's header may
+// be anything (two million columns, escape sequences), and a message is read by a person.
 std::string list(const std::vector<std::string>& v) {
   std::string s;
-  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  for (std::size_t i = 0; i < v.size() && i < 20; ++i)
+    s += (s.empty() ? "" : ", ") + printable_text(v[i].size() > 40 ? v[i].substr(0, 40) + "..." : v[i]);
+  if (v.size() > 20) s += ", ... (" + std::to_string(v.size()) + " columns)";
   return s;
 }
 

@@ -97,6 +97,15 @@ TEST(Regression, StructuralDifferencesAreNamed) {
   other.columns = {"z"};
   auto cols = compare_tables("s", table({0}, {0}), other, c);
   EXPECT_EQ(cols.problems[0], "columns differ: expected [y], got [z]");
+  // A golden's header of 25 columns, one of them an escape sequence 50 characters long: the
+  // first 20 names, each printable and cut at 40 characters, then the count.
+  Table wide = table({0}, {0});
+  wide.columns.clear();
+  for (int i = 0; i < 25; ++i) wide.columns.push_back("c" + std::to_string(i));
+  wide.columns[1] = "\x1b[2J" + std::string(46, 'x');
+  auto many = compare_tables("s", wide, other, c);
+  EXPECT_EQ(many.problems[0], "columns differ: expected [c0, \\x1b[2J" + std::string(36, 'x') + "..., c2, c3, c4, c5, c6, c7, "
+                              "c8, c9, c10, c11, c12, c13, c14, c15, c16, c17, c18, c19, ... (25 columns)], got [z]");
 }
 
 // Goldens of every row compared with a run that keeps every 3rd ("every": 3): one line that
