@@ -617,6 +617,22 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
           if (owner >= 0)
             ps += " (" + who(owner) + "'s " + (blocks[owner]->sample_time().period == t ? "period" : "offset") + ")";
         }
+        // The place to point at: a period or offset far out of the others' range (more than 1000
+        // times further from 1 s, in decades, than any other: a subnormal 5e-324 next to 0.01 s)
+        // is the likely mistake; otherwise the first block whose period is not the smallest.
+        std::vector<double> decades;
+        for (double t : listed) decades.push_back(std::fabs(std::log10(t)));
+        const auto far = std::max_element(decades.begin(), decades.end());
+        double next = 0.0;
+        for (auto it = decades.begin(); it != decades.end(); ++it)
+          if (it != far) next = std::max(next, *it);
+        if (far != decades.end() && listed.size() > 1 && *far > next + 3.0) {
+          const double odd = listed[static_cast<std::size_t>(far - decades.begin())];
+          for (int b = 0; b < nb && ptr.empty(); ++b)
+            if (declared[b] && blocks[b]->sample_time().is_discrete() &&
+                (blocks[b]->sample_time().period == odd || blocks[b]->sample_time().offset == odd))
+              ptr = block_ptr(b);
+        }
         for (int b = 0; b < nb && ptr.empty(); ++b)
           if (blocks[b]->sample_time().is_discrete() && blocks[b]->sample_time().period != smallest &&
               blocks[b]->sample_time().offset != smallest)
@@ -636,8 +652,27 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
           d->base_tick_source_ = who(b) + "'s " + (st.period == smallest ? "period" : "offset") + ", " +
                                  format_number(smallest) + " s";
       }
+      // Too many ticks: the slow period is the mistake (1e17 s), or the tick is, when the
+      // smallest period is further from 1 s in decades than the slow one (1e-300 s next to
+      // 0.01 s): then the one message points at the block whose period made the tick.
+      int tick_source = -1;
+      for (int b = 0; b < nb && tick_source < 0; ++b) {
+        const SampleTime& st = blocks[b]->sample_time();
+        if (declared[b] && st.is_discrete() && (st.period == smallest || st.offset == smallest)) tick_source = b;
+      }
+      bool tick_blamed = false;
       for (int b = 0; b < nb; ++b) {
         const SampleTime& st = blocks[b]->sample_time();
+        if (st.is_discrete() && !(st.period / base <= kMaxTicks) && tick_source >= 0 &&
+            std::fabs(std::log10(smallest)) > std::fabs(std::log10(st.period))) {
+          if (!tick_blamed)
+            diags.add("sample_time.invalid", block_ptr(tick_source),
+                      d->base_tick_source_ + ", makes the base tick: " + who(b) + "'s period " +
+                          format_number(st.period) + " s is " + format_number(st.period / base) + " ticks of it; at most " +
+                          format_number(kMaxTicks) + " ticks (use a longer smallest period)");
+          tick_blamed = true;
+          continue;
+        }
         if (st.is_discrete() && !(st.period / base <= kMaxTicks))
           diags.add("sample_time.invalid", block_ptr(b),
                     who(b) + " has sample period " + format_number(st.period) + " s, " + format_number(st.period / base) +

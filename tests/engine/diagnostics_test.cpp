@@ -67,9 +67,10 @@ TEST(Diagnostics, ABaseTickTooFineNamesTheBlockThatSetsIt) {
       "connections": [{"from": "c.y", "to": "h.u"}, {"from": "h.y", "to": "g.u"}, {"from": "g.y", "to": "s.u1"}]})";
   };
   const std::string builder = only(with("1e-300", R"(, "params": {"period": 0.1})"));
-  EXPECT_NE(builder.find("error[sample_time.invalid] /blocks/3: block 's' (scope) has sample period 0.1 s"), std::string::npos)
-      << builder;
-  EXPECT_NE(builder.find("(the tick follows from block 'h' (zero_order_hold)'s period, 1e-300 s)"), std::string::npos)
+  // The hold's 1e-300 s is further from 1 s than the scope's 0.1 s: the message is at the hold.
+  EXPECT_NE(builder.find("error[sample_time.invalid] /blocks/2: block 'h' (zero_order_hold)'s period, 1e-300 s, makes the "
+                         "base tick: block 's' (scope)'s period 0.1 s is 1e+299 ticks of it"),
+            std::string::npos)
       << builder;
   const std::string simulator = only(with("5e-324", ""));
   EXPECT_NE(simulator.find("error[sim.value] /simulation/t_end: t_end / base tick"), std::string::npos) << simulator;
@@ -246,6 +247,25 @@ TEST(Diagnostics, AMisnamedScopeInputIsReportedAtItsConnectionNotAsTheLabelsCoun
                          R"([{"from": "c.y", "to": "log.u1"}])")),
             "error[param.value] /blocks/1/params/labels: block 'log' (scope) parameter 'labels': expected one label per "
             "input (1), got 2 (line 2)");
+}
+
+// Which block a sample-time error points at: a period many decades further from 1 s than the
+// others is the likely mistake — the tiny one that makes a tick too fine for a slow block to
+// count (1e-300 next to 0.01), a subnormal among ordinary periods — and a period far slower
+// than the rest (1e17 s) is pointed at itself.
+TEST(Diagnostics, ASampleTimeErrorPointsAtThePeriodOutOfRange) {
+  const auto first_error = [](const std::vector<std::string>& periods) {
+    std::string blocks = "[";
+    for (std::size_t i = 0; i < periods.size(); ++i)
+      blocks += std::string(i ? ", " : "") + R"({"id": "s)" + std::to_string(i) + R"(", "type": "sine", "params": {"period": )" +
+                periods[i] + "}}";
+    const auto d = rejection(diagram(blocks + "]", "[]"));
+    return d.empty() ? std::string("accepted") : d[0].id + " " + d[0].pointer;
+  };
+  EXPECT_EQ(first_error({"0.01", "1e-300"}), "sample_time.invalid /blocks/1");
+  EXPECT_EQ(first_error({"0.01", "0.02", "5e-324"}), "sample_time.incommensurate /blocks/2");
+  EXPECT_EQ(first_error({"1e17", "0.01"}), "sample_time.invalid /blocks/0");
+  EXPECT_EQ(first_error({"0.1", "0.0333333333"}), "sample_time.incommensurate /blocks/0");  // no outlier: as before
 }
 
 // u3 on a sum of two signs is not a misspelt u1: the message says how many inputs it has.
