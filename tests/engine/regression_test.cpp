@@ -628,6 +628,20 @@ TEST_F(RegressionCli, AnUpdateThatCannotWriteOneGoldenReplacesNone) {
     EXPECT_NE(e.path().extension(), ".tmp") << e.path();
 }
 
+// A golden that no scope writes any more (the scope was removed or renamed) is named in a note;
+// the diagram still passes (the folder may hold other files).
+TEST_F(RegressionCli, AGoldenNoScopeWritesIsNamedNotCompared) {
+  ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
+  const fs::path old = dir_ / "expected" / "lag" / "old_scope.csv";
+  std::ofstream(old) << "t,y\n0,1\n";
+  std::string out;
+  EXPECT_EQ(run_cli("test " + diagram(), &out), 0) << out;
+  EXPECT_NE(out.find("  note: " + old.string() + " is no scope's golden in this run (a scope removed or renamed?); it is "
+                     "not compared\n"),
+            std::string::npos)
+      << out;
+}
+
 // The temporary file of a `test --update` killed while it wrote (a process that no longer
 // exists) is removed by the next update; a live process's is left alone.
 TEST_F(RegressionCli, TheNextUpdateRemovesTheTemporaryFilesOfAKilledOne) {

@@ -175,6 +175,18 @@ void remove_dead_temps(const fs::path& golden) {
   }
 }
 
+// The CSV files in a goldens' folder other than `names`, sorted.
+std::vector<fs::path> other_csv_files(const fs::path& folder, const std::vector<std::string>& names) {
+  std::vector<fs::path> out;
+  std::error_code ec;
+  if (fs::is_directory(folder, ec))
+    for (const auto& e : fs::directory_iterator(folder, ec))
+      if (e.path().extension() == ".csv" && std::find(names.begin(), names.end(), e.path().filename().string()) == names.end())
+        out.push_back(e.path());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 // A per-signal tolerance must name a recorded column: a typo must not be silently ignored.
 bool check_signal_keys(const TestConfig& config, const MemoryRecorder& rec, std::string& body) {
   bool ok = true;
@@ -286,17 +298,16 @@ Outcome test_one(const fs::path& file, bool update) {
       }
       // Other CSV files in the folder are named, never removed: the folder may be shared, or
       // hold the user's own files ("golden": "."), and a comparison never reads them.
-      std::error_code ec;
-      if (fs::is_directory(config.golden_dir, ec))
-        for (const auto& e : fs::directory_iterator(config.golden_dir, ec))
-          if (e.path().extension() == ".csv" && std::find(kept.begin(), kept.end(), e.path().filename().string()) == kept.end())
-            body += "  left " + e.path().string() + " in place (no scope of this diagram writes it; delete it if it is an old golden)\n";
+      for (const auto& f : other_csv_files(config.golden_dir, kept))
+        body += "  left " + f.string() + " in place (no scope of this diagram writes it; delete it if it is an old golden)\n";
       o.ok = true;
       o.text = (o.changed ? "UPDATED " : "UNCHANGED ") + label + "\n" + body;
       return o;
     }
+    std::vector<std::string> compared;
     for (const auto& trace : rec.traces()) {
       const fs::path golden = config.golden_dir / (trace.id + ".csv");
+      compared.push_back(golden.filename().string());
       std::error_code ec;
       if (!fs::exists(golden, ec)) {
         body += "  " + trace.id + ": no golden trace " + golden.string() + "; create it with `blockflow test --update " + label + "`\n";
@@ -324,6 +335,11 @@ Outcome test_one(const fs::path& file, bool update) {
     }
     if (!check_signal_keys(config, rec, body)) ok = false;
     if (!check_expectations(config, sim.metrics(), body)) ok = false;
+    // A golden no scope writes any more (a scope removed or renamed) is not compared: said, so
+    // that the trace it held is not dropped from the test unnoticed; not a failure, since the
+    // folder may hold other files.
+    for (const auto& f : other_csv_files(config.golden_dir, compared))
+      body += "  note: " + f.string() + " is no scope's golden in this run (a scope removed or renamed?); it is not compared\n";
     o.ok = ok;
     o.text = (ok ? "PASS " : "FAIL ") + label + " (" + std::to_string(rec.traces().size()) + " scopes, " +
              std::to_string(signals) + " signals, " + std::to_string(samples) + " samples" +
