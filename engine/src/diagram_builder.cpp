@@ -17,6 +17,12 @@
 namespace blockflow {
 
 namespace {
+// A period or offset further from 1 s than 20 decades (below 1e-20 s, above 1e20 s) belongs to
+// no physical system: next to ordinary ones, it is the one a sample-time error points at.
+constexpr double kAbsurdDecades = 20.0;
+}  // namespace
+
+namespace {
 
 constexpr long long kMaxTotal = 100'000'000;         // all signals, all states
 constexpr long long kMaxBaseTicksPerPeriod = 10'000; // base = smallest period / q, q <= this
@@ -617,16 +623,16 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
           if (owner >= 0)
             ps += " (" + who(owner) + "'s " + (blocks[owner]->sample_time().period == t ? "period" : "offset") + ")";
         }
-        // The place to point at: a period or offset far out of the others' range (more than 1000
-        // times further from 1 s, in decades, than any other: a subnormal 5e-324 next to 0.01 s)
-        // is the likely mistake; otherwise the first block whose period is not the smallest.
+        // The place to point at: the one period or offset of no physical system (below 1e-20 s
+        // or above 1e20 s: a subnormal 5e-324 next to 0.01 s) when the others are of one, the
+        // likely mistake; otherwise the first block whose period is not the smallest.
         std::vector<double> decades;
         for (double t : listed) decades.push_back(std::fabs(std::log10(t)));
         const auto far = std::max_element(decades.begin(), decades.end());
         double next = 0.0;
         for (auto it = decades.begin(); it != decades.end(); ++it)
           if (it != far) next = std::max(next, *it);
-        if (far != decades.end() && listed.size() > 1 && *far > next + 3.0) {
+        if (far != decades.end() && listed.size() > 1 && *far > kAbsurdDecades && next <= kAbsurdDecades) {
           const double odd = listed[static_cast<std::size_t>(far - decades.begin())];
           for (int b = 0; b < nb && ptr.empty(); ++b)
             if (declared[b] && blocks[b]->sample_time().is_discrete() &&
@@ -653,8 +659,8 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
                                  format_number(smallest) + " s";
       }
       // Too many ticks: the slow period is the mistake (1e17 s), or the tick is, when the
-      // smallest period is further from 1 s in decades than the slow one (1e-300 s next to
-      // 0.01 s): then the one message points at the block whose period made the tick.
+      // smallest period is of no physical system (below 1e-20 s: 1e-300 s next to 0.01 s) and
+      // the slow one is: then the one message points at the block whose period made the tick.
       int tick_source = -1;
       for (int b = 0; b < nb && tick_source < 0; ++b) {
         const SampleTime& st = blocks[b]->sample_time();
@@ -664,12 +670,12 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
       for (int b = 0; b < nb; ++b) {
         const SampleTime& st = blocks[b]->sample_time();
         if (st.is_discrete() && !(st.period / base <= kMaxTicks) && tick_source >= 0 &&
-            std::fabs(std::log10(smallest)) > std::fabs(std::log10(st.period))) {
+            std::fabs(std::log10(smallest)) > kAbsurdDecades && std::fabs(std::log10(st.period)) <= kAbsurdDecades) {
           if (!tick_blamed)
             diags.add("sample_time.invalid", block_ptr(tick_source),
-                      d->base_tick_source_ + ", makes the base tick: " + who(b) + "'s period " +
-                          format_number(st.period) + " s is " + format_number(st.period / base) + " ticks of it; at most " +
-                          format_number(kMaxTicks) + " ticks (use a longer smallest period)");
+                      d->base_tick_source_ + ", makes the base tick of " + format_number(base) + " s: " + who(b) +
+                          "'s period " + format_number(st.period) + " s is " + format_number(st.period / base) +
+                          " ticks of it; at most " + format_number(kMaxTicks) + " ticks (use a longer smallest period)");
           tick_blamed = true;
           continue;
         }

@@ -144,8 +144,8 @@ Simulator::Simulator(const Diagram& diagram, SimulationSettings settings)
                        "max_step " + time_text(settings_.max_step) + " s makes t_end / max_step = " +
                            time_text(settings_.t_end / settings_.max_step) + " steps; at most 1e15");
   // The fixed-step solvers count steps with 1 / max_step: below about 5.6e-309 s (a subnormal)
-  // that is infinite, and a step count from it is no number at all.
-  if (!std::isfinite(1.0 / settings_.max_step))
+  // that is infinite, and a step count from it is no number at all; 1e-300 s is the limit.
+  if (!(settings_.max_step >= 1e-300) || !std::isfinite(1.0 / settings_.max_step))
     throw settings_error(max_step_given ? "/simulation/max_step" : "/simulation/t_end",
                          "max_step " + time_text(settings_.max_step) + " s" +
                              (max_step_given ? "" : " (t_end / 1000, or / 50 for dopri45)") +

@@ -341,6 +341,10 @@ TEST_F(CliOutput, SweepListsWithDotsAndTEndOverridesAreNotMisread) {
   EXPECT_EQ(text.find("expected A..B"), std::string::npos) << text;
   EXPECT_NE(text.find("/blocks/1/params/k"), std::string::npos) << text;
   EXPECT_NE(text.find("(in the run with k = \"1..2\" of --values)"), std::string::npos) << text;
+  EXPECT_EQ(run_cli_limited("sweep " + d + " --values 'k=1..3,5'", &text), 2) << text;  // not the text "1..3"
+  EXPECT_NE(text.find("error[cli.sweep] --values: \"1..3\" in the list \"1..3,5\": a range A..B is a whole --values"),
+            std::string::npos)
+      << text;
   EXPECT_EQ(run_cli_limited("sweep " + d + " --values simulation.t_end=0.1,0.2 --t-end 5", &text), 2) << text;
   EXPECT_NE(text.find("error[cli.sweep] --t-end: --t-end and --values simulation.t_end both set t_end; give one of them"),
             std::string::npos)

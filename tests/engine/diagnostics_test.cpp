@@ -69,7 +69,7 @@ TEST(Diagnostics, ABaseTickTooFineNamesTheBlockThatSetsIt) {
   const std::string builder = only(with("1e-300", R"(, "params": {"period": 0.1})"));
   // The hold's 1e-300 s is further from 1 s than the scope's 0.1 s: the message is at the hold.
   EXPECT_NE(builder.find("error[sample_time.invalid] /blocks/2: block 'h' (zero_order_hold)'s period, 1e-300 s, makes the "
-                         "base tick: block 's' (scope)'s period 0.1 s is 1e+299 ticks of it"),
+                         "base tick of 1e-300 s: block 's' (scope)'s period 0.1 s is 1e+299 ticks of it"),
             std::string::npos)
       << builder;
   const std::string simulator = only(with("5e-324", ""));
@@ -266,6 +266,7 @@ TEST(Diagnostics, ASampleTimeErrorPointsAtThePeriodOutOfRange) {
   EXPECT_EQ(first_error({"0.01", "0.02", "5e-324"}), "sample_time.incommensurate /blocks/2");
   EXPECT_EQ(first_error({"1e17", "0.01"}), "sample_time.invalid /blocks/0");
   EXPECT_EQ(first_error({"0.1", "0.0333333333"}), "sample_time.incommensurate /blocks/0");  // no outlier: as before
+  EXPECT_EQ(first_error({"1e-5", "0.0333333333"}), "sample_time.incommensurate /blocks/1");  // 10 µs is an ordinary period
 }
 
 // u3 on a sum of two signs is not a misspelt u1: the message says how many inputs it has.

@@ -642,9 +642,10 @@ TEST_F(RegressionCli, AGoldenNoScopeWritesIsNamedNotCompared) {
       << out;
 }
 
-// The temporary file of a `test --update` killed while it wrote (a process that no longer
-// exists) is removed by the next update; a live process's is left alone.
-TEST_F(RegressionCli, TheNextUpdateRemovesTheTemporaryFilesOfAKilledOne) {
+// The temporary file of a `test --update` killed while it wrote (its process is gone) is named
+// by the next update, not removed (a process in another PID namespace or on another host looks
+// gone from here); a live process's file is not named.
+TEST_F(RegressionCli, TheNextUpdateNamesTheTemporaryFilesOfAKilledOne) {
   ASSERT_EQ(run_cli("test --update -q " + diagram()), 0);
   const fs::path folder = dir_ / "expected" / "lag";
   // pid_max is at most 2^22 on Linux: 9999999 names no process; this test's own pid is alive.
@@ -652,8 +653,13 @@ TEST_F(RegressionCli, TheNextUpdateRemovesTheTemporaryFilesOfAKilledOne) {
   const std::string live = "log.csv." + std::to_string(::getpid()) + ".tmp";
   std::ofstream(folder / live) << "t,y\n0,";
   std::string out;
-  ASSERT_EQ(run_cli("test --update -q " + diagram(), &out), 0) << out;
-  EXPECT_FALSE(fs::exists(folder / "log.csv.9999999.tmp"));
+  ASSERT_EQ(run_cli("test --update " + diagram(), &out), 0) << out;
+  EXPECT_NE(out.find("  note: " + (folder / "log.csv.9999999.tmp").string() +
+                     " is the temporary file of an update that did not finish"),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(out.find(live), std::string::npos) << out;
+  EXPECT_TRUE(fs::exists(folder / "log.csv.9999999.tmp"));
   EXPECT_TRUE(fs::exists(folder / live));
 }
 

@@ -92,6 +92,11 @@ std::pair<std::string, std::vector<nlohmann::json>> parse_values(const std::stri
       const auto comma = next_comma(start);
       const std::string item = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
       if (item.empty()) throw DiagramError("cli.sweep", "--values", "empty value in \"" + list + "\"");
+      // "1..3,5": a range cannot be one of a list's values (it would be the text "1..3").
+      if (item.front() != '"' && item.front() != '[' && item.front() != '{' && item.find("..") != std::string::npos)
+        throw DiagramError("cli.sweep", "--values",
+                           "\"" + item + "\" in the list \"" + list + "\": a range A..B is a whole --values, not one of a " +
+                               "list's values; write the numbers out, or quote the text (\"\\\"" + item + "\\\"\")");
       // Read as --set reads a value (a bare word is a string), with its limits.
       values.push_back(Override::parse(name + "=" + item, "--values").value);
       if (comma == std::string::npos) break;

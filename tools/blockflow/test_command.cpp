@@ -121,7 +121,9 @@ std::vector<fs::path> collect(const std::vector<std::string>& paths, std::vector
       out.emplace_back(p);
     } else if (fs::is_directory(p, ec)) {
       std::vector<fs::path> found, others;
-      for (auto it = fs::recursive_directory_iterator(p, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+      // A subfolder this user may not read holds no diagram it could test: skipped.
+      for (auto it = fs::recursive_directory_iterator(p, fs::directory_options::skip_permission_denied, ec);
+           !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
         // Hidden entries are an editor's or a tool's; golden folders, and the output folders of
         // runs (a summary.json in them), hold no diagrams.
         // The forms with an error code: an entry whose status cannot be read (a symbolic link
@@ -154,9 +156,11 @@ std::vector<fs::path> collect(const std::vector<std::string>& paths, std::vector
 }
 
 // Temporary files "<golden>.<pid>.tmp" (or "<pid>-<n>") of a `test --update` that was killed
-// while it wrote them: removed when that process no longer exists (kill(pid, 0) says so), so
-// that a run still writing beside this one keeps its own.
-void remove_dead_temps(const fs::path& golden) {
+// while it wrote them, whose process this one cannot see (kill(pid, 0) fails with ESRCH). They
+// are named, not removed: a process in another PID namespace (a container) or on another host
+// sharing the folder looks dead from here and may still be writing its file.
+std::vector<fs::path> stale_temps(const fs::path& golden) {
+  std::vector<fs::path> out;
   const std::string prefix = golden.filename().string() + ".";
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(golden.parent_path(), ec)) {
@@ -171,8 +175,10 @@ void remove_dead_temps(const fs::path& golden) {
     const long pid = std::stol(pid_text);
     std::error_code rm;
     if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH && e.is_regular_file(rm) && !e.is_symlink(rm))
-      fs::remove(e.path(), rm);
+      out.push_back(e.path());
   }
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 // The CSV files in a goldens' folder other than `names`, sorted.
@@ -242,10 +248,10 @@ Outcome test_one(const fs::path& file, bool update) {
       // they renamed in: a golden that cannot be written replaces none of the others.
       std::vector<std::string> kept;
       std::vector<std::unique_ptr<PendingFile>> staged;
-      for (const auto& trace : rec.traces()) {
-        const fs::path golden = config.golden_dir / (trace.id + ".csv");
-        remove_dead_temps(golden);
-      }
+      for (const auto& trace : rec.traces())
+        for (const auto& f : stale_temps(config.golden_dir / (trace.id + ".csv")))
+          body += "  note: " + f.string() + " is the temporary file of an update that did not finish (no process " +
+                  "of its number is running here); delete it if no update elsewhere is writing this folder\n";
       for (const auto& trace : rec.traces()) {
         const fs::path golden = config.golden_dir / (trace.id + ".csv");
         Table actual = table_from_trace(trace, config.every);
