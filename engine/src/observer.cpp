@@ -88,6 +88,19 @@ std::FILE* create_temp(const std::filesystem::path& path, std::filesystem::path&
 }
 }  // namespace
 
+long PendingFile::temp_owner(const std::string& f, const std::string& name) {
+  if (f.size() <= name.size() + 5 || f.compare(0, name.size() + 1, name + ".") != 0 ||
+      f.compare(f.size() - 4, 4, ".tmp") != 0)
+    return 0;
+  const std::string mid = f.substr(name.size() + 1, f.size() - name.size() - 5);  // "<pid>" or "<pid>-<n>"
+  const std::size_t dash = mid.find('-');
+  const std::string pid = mid.substr(0, dash), n = dash == std::string::npos ? "1" : mid.substr(dash + 1);
+  const auto digits = [](const std::string& s) {
+    return !s.empty() && s.size() <= 9 && s.find_first_not_of("0123456789") == std::string::npos;
+  };
+  return digits(pid) && digits(n) && pid[0] != '0' ? std::stol(pid) : 0;
+}
+
 PendingFile::PendingFile(PendingFile&& other) noexcept
     : path_(std::move(other.path_)), temp_(std::move(other.temp_)), fp_(other.fp_), temp_exists_(other.temp_exists_),
       error_(other.error_) {

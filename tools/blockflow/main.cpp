@@ -76,24 +76,13 @@ void set_plot_signal_handler(bool on) {
 void remove_stale_temps(const std::filesystem::path& out, const bf::Diagram& diagram) {
   std::vector<std::string> names{"summary.json"};
   for (const auto& r : diagram.recorders()) names.push_back(r.id + ".csv");
-  const auto digits = [](const std::string& s, std::size_t from, std::size_t to) {
-    if (from >= to) return false;
-    for (std::size_t i = from; i < to; ++i)
-      if (!std::isdigit(static_cast<unsigned char>(s[i]))) return false;
-    return true;
-  };
   std::error_code ec;
   for (const auto& e : std::filesystem::directory_iterator(out, ec)) {
     const std::string f = e.path().filename().string();
-    if (f.size() < 5 || f.compare(f.size() - 4, 4, ".tmp") != 0) continue;
     for (const auto& n : names) {
-      if (f.size() <= n.size() + 5 || f.compare(0, n.size() + 1, n + ".") != 0) continue;
-      const std::string mid = f.substr(n.size() + 1, f.size() - n.size() - 5);  // "<pid>" or "<pid>-<n>"
-      const std::size_t dash = mid.find('-');
-      const bool ours = dash == std::string::npos ? digits(mid, 0, mid.size())
-                                                  : digits(mid, 0, dash) && digits(mid, dash + 1, mid.size());
       std::error_code rm;
-      if (ours && e.is_regular_file(rm) && !e.is_symlink(rm)) std::filesystem::remove(e.path(), rm);
+      if (bf::PendingFile::temp_owner(f, n) > 0 && e.is_regular_file(rm) && !e.is_symlink(rm))
+        std::filesystem::remove(e.path(), rm);
     }
   }
 }

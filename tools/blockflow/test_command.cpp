@@ -161,18 +161,9 @@ std::vector<fs::path> collect(const std::vector<std::string>& paths, std::vector
 // sharing the folder looks dead from here and may still be writing its file.
 std::vector<fs::path> stale_temps(const fs::path& golden) {
   std::vector<fs::path> out;
-  const std::string prefix = golden.filename().string() + ".";
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(golden.parent_path(), ec)) {
-    const std::string f = e.path().filename().string();
-    if (f.size() <= prefix.size() + 4 || f.compare(0, prefix.size(), prefix) != 0 || f.compare(f.size() - 4, 4, ".tmp") != 0)
-      continue;
-    const std::string mid = f.substr(prefix.size(), f.size() - prefix.size() - 4);
-    const std::string pid_text = mid.substr(0, mid.find('-'));
-    if (pid_text.empty() || pid_text.size() > 9 || pid_text.find_first_not_of("0123456789") != std::string::npos) continue;
-    const std::string rest = mid.size() > pid_text.size() ? mid.substr(pid_text.size() + 1) : "";
-    if (rest.find_first_not_of("0123456789") != std::string::npos || (mid.size() > pid_text.size() && rest.empty())) continue;
-    const long pid = std::stol(pid_text);
+    const long pid = PendingFile::temp_owner(e.path().filename().string(), golden.filename().string());
     std::error_code rm;
     if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH && e.is_regular_file(rm) && !e.is_symlink(rm))
       out.push_back(e.path());

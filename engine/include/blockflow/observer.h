@@ -68,6 +68,9 @@ class PendingFile {
   void discard();
   const std::filesystem::path& path() const { return path_; }
   const std::filesystem::path& temp_path() const { return temp_; }
+  // The process number in `file_name` when it is the name of a temporary file a PendingFile
+  // makes for a file named `name` ("<name>.<pid>.tmp" or "<name>.<pid>-<n>.tmp"), else 0.
+  static long temp_owner(const std::string& file_name, const std::string& name);
   int error() const { return error_; }  // errno of the first write that failed, else 0
 
  private:
