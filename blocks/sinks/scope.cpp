@@ -160,10 +160,7 @@ Scope::Scope(const BlockConfig& config) {
                      "block.too_many_ports");
   // A connection to an input no scope has ("u0", "U1", "x") counts no input: the labels then
   // seem one too many, but the connection is the mistake, and the builder reports it there.
-  const auto numbered = [](const std::string& port) {
-    return port.empty() || (port.size() >= 2 && port.size() <= 8 && port[0] == 'u' && port[1] != '0' &&
-                            port.find_first_not_of("0123456789", 1) == std::string::npos);
-  };
+  const auto numbered = [](const std::string& port) { return port.empty() || input_number(port) > 0; };
   const bool misnamed_input =
       !std::all_of(config.connected_inputs.begin(), config.connected_inputs.end(), numbered);
   if (params.has("labels") && !(misnamed_input && static_cast<int>(params.strings("labels").size()) != n)) {

@@ -249,10 +249,7 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
         std::string hint = T.output_index(e.to.port) >= 0 ? "; '" + e.to.port + "' is an output, connections go to an input" : "";
         // u3 on a block with u1 and u2 is not a misspelt u1: the block has that many inputs
         // because its parameters say so (a sum's signs, a mux's inputs).
-        const auto numbered = [](const std::string& p) {
-          return p.size() >= 2 && p[0] == 'u' && p[1] != '0' && p.find_first_not_of("0123456789", 1) == std::string::npos;
-        };
-        if (hint.empty() && numbered(e.to.port) && T.num_inputs() > 0 && numbered(T.input(0).name))
+        if (hint.empty() && input_number(e.to.port) > 0 && T.num_inputs() > 0 && input_number(T.input(0).name) > 0)
           hint = "; it has " + std::to_string(T.num_inputs()) + " numbered input" + (T.num_inputs() == 1 ? "" : "s") +
                  ", as its parameters set";
         if (hint.empty()) hint = detail::did_you_mean_aside(e.to.port, port_names(T.inputs()));

@@ -7,14 +7,20 @@
 
 namespace blockflow {
 
+int input_number(std::string_view port) {
+  if (port.size() < 2 || port.size() > 8 || port[0] != 'u' || port[1] == '0') return 0;
+  int k = 0;
+  for (std::size_t i = 1; i < port.size(); ++i) {
+    if (port[i] < '0' || port[i] > '9') return 0;
+    k = 10 * k + (port[i] - '0');
+  }
+  return k;
+}
+
+// Absurd numbers (u123456789) and misnamed inputs count none: they are reported as unknown ports.
 int BlockConfig::highest_numbered_input() const {
   int best = 0;
-  for (const auto& name : connected_inputs) {
-    if (name.size() < 2 || name[0] != 'u') continue;
-    if (!std::all_of(name.begin() + 1, name.end(), [](unsigned char c) { return std::isdigit(c); })) continue;
-    if (name.size() > 8) continue;  // absurd numbers are reported as unknown ports later
-    best = std::max(best, std::stoi(name.substr(1)));
-  }
+  for (const auto& name : connected_inputs) best = std::max(best, input_number(name));
   return best;
 }
 

@@ -75,3 +75,18 @@ TEST(BlockConfig, UnknownConnectionsCountAsConnected) {
 
 }  // namespace
 }  // namespace blockflow::testing
+
+namespace blockflow {
+namespace {
+
+// The numbered inputs u1 ... un, as hand-counted: no u0, no leading zero, no capital, at most
+// 7 digits (u1234567 is input 1 234 567; u12345678 no input number).
+TEST(InputNumber, ReadsOnlyWellFormedNumberedInputs) {
+  EXPECT_EQ(input_number("u1"), 1);
+  EXPECT_EQ(input_number("u12"), 12);
+  EXPECT_EQ(input_number("u1234567"), 1234567);
+  for (const char* bad : {"", "u", "u0", "u01", "U1", "x1", "u1a", "u-1", "u12345678"}) EXPECT_EQ(input_number(bad), 0) << bad;
+}
+
+}  // namespace
+}  // namespace blockflow

@@ -42,6 +42,10 @@ struct BlockConfig {
   int highest_numbered_input() const;
 };
 
+// k for a port named "u<k>" (k >= 1 written without leading zeros, at most 7 digits: the inputs
+// u1 ... un of sum, mux, scope and their like), else 0 ("u0", "U1", "u01", "x").
+int input_number(std::string_view port);
+
 using BlockFactory = std::function<std::unique_ptr<Block>(const BlockConfig&)>;
 
 struct PortDoc {
