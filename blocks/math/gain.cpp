@@ -14,7 +14,12 @@ Gain::Gain(double k) : k_(k) {
 void Gain::output(const BlockContext& ctx) const {
   const double* u = ctx.in(0).data();
   double* y = ctx.out(0).data();
-  for (int i = 0, n = ctx.out_width(0); i < n; ++i) y[i] = k_ * u[i];
+  const int n = ctx.out_width(0);
+  if (n == 1) {  // a scalar: without the loop's set-up
+    *y = k_ * *u;
+    return;
+  }
+  for (int i = 0; i < n; ++i) y[i] = k_ * u[i];
 }
 
 MatrixGain::MatrixGain(Eigen::MatrixXd k) : k_(std::move(k)) {

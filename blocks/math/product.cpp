@@ -35,7 +35,17 @@ void Product::output(const BlockContext& ctx) const {
   const int n = ctx.out_width(0);
   // y = 1 op1 u1 op2 u2 ...: the first operation written, not applied to ones set first
   // (1 * u is u, to the bit).
-  for (int i = 0, inputs = static_cast<int>(ops_.size()); i < inputs; ++i) {  // one op per input
+  const int inputs = static_cast<int>(ops_.size());
+  if (n == 1) {  // scalars (every input then has width 1): the same operations without the loops' set-up
+    double acc = ops_[0] == '*' ? ctx.in_scalar(0) : 1.0 / ctx.in_scalar(0);
+    for (int i = 1; i < inputs; ++i) {
+      if (ops_[i] == '*') acc *= ctx.in_scalar(i);
+      else acc /= ctx.in_scalar(i);
+    }
+    *y = acc;
+    return;
+  }
+  for (int i = 0; i < inputs; ++i) {  // one op per input
     const double* u = ctx.in(i).data();
     const int step = ctx.in_width(i) != n ? 0 : 1;  // width 1, expanded
     if (i == 0) {

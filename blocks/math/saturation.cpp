@@ -1,5 +1,6 @@
 #include "math/saturation.h"
 
+#include <algorithm>
 #include <utility>
 
 #include "block_util.h"
@@ -17,7 +18,11 @@ Saturation::Saturation(const Params& params)
 }
 
 void Saturation::output(const BlockContext& ctx) const {
-  ctx.out(0) = ctx.in(0).cwiseMax(lower_).cwiseMin(upper_);
+  // A plain loop (a few numbers, where Eigen's dynamic-size set-up costs more), with
+  // std::max and std::min as Eigen's cwiseMax and cwiseMin apply them (a NaN stays NaN).
+  const double* const u = ctx.in(0).data();
+  double* const y = ctx.out(0).data();
+  for (int i = 0, n = ctx.out_width(0); i < n; ++i) y[i] = std::min(std::max(u[i], lower_), upper_);
 }
 
 void register_saturation(Registry& registry) {

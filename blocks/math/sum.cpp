@@ -40,7 +40,14 @@ void Sum::resolve_widths(std::span<const int> input_widths) {
 void Sum::output(const BlockContext& ctx) const {
   double* y = ctx.out(0).data();
   const int n = ctx.out_width(0);
-  for (int i = 0, inputs = static_cast<int>(signs_.size()); i < inputs; ++i) {  // one sign per input
+  const int inputs = static_cast<int>(signs_.size());
+  if (n == 1) {  // scalars (every input then has width 1): the same sum without the loops' set-up
+    double acc = 0.0 + signs_[0] * ctx.in_scalar(0);
+    for (int i = 1; i < inputs; ++i) acc += signs_[i] * ctx.in_scalar(i);
+    *y = acc;
+    return;
+  }
+  for (int i = 0; i < inputs; ++i) {  // one sign per input
     const double s = signs_[i];
     const double* u = ctx.in(i).data();
     const int step = ctx.in_width(i) == n ? 1 : 0;  // width 1, expanded

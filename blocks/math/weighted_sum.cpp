@@ -41,6 +41,12 @@ void WeightedSum::output(const BlockContext& ctx) const {
   double* const y = ctx.out(0).data();
   const int n = ctx.out_width(0);
   const double* const w = ctx.in(0).data();
+  if (n == 1) {  // scalars: the same sum without the loops' set-up
+    double acc = 0.0 + w[0] * ctx.in_scalar(1);
+    for (int i = 2; i <= inputs_; ++i) acc += w[i - 1] * ctx.in_scalar(i);
+    *y = acc;
+    return;
+  }
   // y = 0 + w1 u1 + ..., the first term written (not added to zeros set by a memset call).
   for (int i = 1; i <= inputs_; ++i) {
     const double wi = w[i - 1];
