@@ -471,8 +471,8 @@ class Loader {
           if (doc.contains("parameters") && doc["parameters"].is_object())
             for (const auto& [k, v] : doc["parameters"].items()) known.push_back(k);
           diags_.add("cli.set", "/parameters",
-                     "--set " + o.target + ": the diagram has no parameter '" + o.target + "'" + suggest(o.target, known) +
-                         (known.empty() ? "" : " (defined: " + list(known) + ")") + "; use --set block.param=value for a block's");
+                     o.option + " " + o.target + ": the diagram has no parameter '" + o.target + "'" + suggest(o.target, known) +
+                         (known.empty() ? "" : " (defined: " + list(known) + ")") + "; use " + o.option + " block.param=value for a block's");
           continue;
         }
         doc["parameters"][o.target] = o.value;
@@ -490,7 +490,7 @@ class Loader {
         continue;
       }
       if (!target) {
-        diags_.add("cli.set", "/blocks", "--set " + o.target + ": the diagram has no block '" + id + "'");
+        diags_.add("cli.set", "/blocks", o.option + " " + o.target + ": the diagram has no block '" + id + "'");
         continue;
       }
       if (!target->contains("params") || !(*target)["params"].is_object()) (*target)["params"] = json::object();
@@ -522,6 +522,7 @@ Override Override::parse(const std::string& text, const std::string& option) {
     throw DiagramError("cli.set", option, "expected NAME=VALUE or BLOCK.PARAM=VALUE, got \"" + text + "\"");
   Override o;
   o.target = text.substr(0, eq);
+  o.option = option;
   const std::string value = text.substr(eq + 1);
   // The file's limits hold for a value given on the command line too: nesting is checked
   // before the value is parsed (a value 20 000 levels deep would exhaust the stack).

@@ -92,5 +92,18 @@ TEST_F(CliInput, SweepValuesMayBeArrays) {
   EXPECT_NE(out.find("(in the run with K = \"a,b\" of --values)"), std::string::npos) << out;
 }
 
+// A name that is not the diagram's is blamed on the option that gave it, --values or --set.
+TEST_F(CliInput, AWrongNameIsBlamedOnItsOption) {
+  std::string out;
+  EXPECT_EQ(run_cli("sweep " + lag() + " --values Kx=1,2", &out), 2) << out;
+  EXPECT_NE(out.find("error[cli.set] /parameters: --values Kx: the diagram has no parameter 'Kx'; did you mean 'K'?"),
+            std::string::npos) << out;
+  EXPECT_NE(out.find("use --values block.param=value for a block's"), std::string::npos) << out;
+  EXPECT_EQ(run_cli("sweep " + lag() + " --values yy.initial=1,2", &out), 2) << out;
+  EXPECT_NE(out.find("--values yy.initial: the diagram has no block 'yy'"), std::string::npos) << out;
+  EXPECT_EQ(run_cli("sweep " + lag() + " --values K=1,2 --set yy.initial=1", &out), 2) << out;
+  EXPECT_NE(out.find("--set yy.initial: the diagram has no block 'yy'"), std::string::npos) << out;
+}
+
 }  // namespace
 }  // namespace blockflow::testing

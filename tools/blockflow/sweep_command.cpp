@@ -111,7 +111,7 @@ RunOutcome run_one(const SweepOptions& o, const std::string& name, const nlohman
   try {
     LoadOptions lo;
     for (const auto& s : o.sets) lo.overrides.push_back(Override::parse(s));
-    lo.overrides.push_back({name, value});
+    lo.overrides.push_back({name, value, "--values"});
     lo.t_end = o.t_end;
     lo.defer_errors = true;
     DiagramSpec spec = load_diagram_file(o.diagram, lo);

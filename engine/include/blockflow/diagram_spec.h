@@ -79,6 +79,7 @@ struct DiagramSpec {
 struct Override {
   std::string target;  // "hold.period" or "Tm"
   nlohmann::json value;
+  std::string option = "--set";  // where it came from, as the messages name it
   // "NAME=VALUE" as --set takes it (VALUE: JSON, or a string when it is not JSON). Throws
   // DiagramError cli.set, or json.too_deep for a value nested beyond the file's limit; `option`
   // is where the messages say the text came from.
