@@ -187,6 +187,33 @@ TEST(Dopri45, TakesNoSliverStepBeforeAHit) {
   EXPECT_EQ(rec.trace("ticks").t.size(), 320u);  // 0, 0.01, ..., 3.19: every hit still taken
 }
 
+// max_step dividing the hits' period: every interval is max_step steps, whatever the rounding of
+// the grid times (a span a few ulps over max_step was taken in two halves, 9 % more steps over
+// 20 s). x' = -x/2 keeps the error far below the tolerance, so only max_step bounds the step.
+TEST(Dopri45, AnIntervalOfWholeMaxStepsTakesNoHalfSteps) {
+  DiagramBuilder b;
+  b.add_block("ode", half_decay());
+  b.add_block("ticks", std::make_unique<Probe>(SampleTime::discrete(0.01)));
+  b.add_block("every", std::make_unique<Probe>(SampleTime::continuous()));
+  b.connect("ode.y", "ticks.u");
+  b.connect("ode.y", "every.u");
+  auto d = b.build();
+  SimulationSettings s;
+  s.solver = "dopri45";
+  s.t_end = 20;
+  s.max_step = 0.001;
+  s.rtol = 1e-3;
+  Simulator sim(*d, s);
+  MemoryRecorder rec;
+  sim.add_observer(&rec);
+  sim.run();
+  const auto& tr = rec.trace("every");
+  int short_steps = 0;  // shorter than 0.9 max_step: the first ones (the starting step grows) and halves
+  for (std::size_t k = 1; k < tr.t.size(); ++k) short_steps += tr.t[k] - tr.t[k - 1] < 0.0009;
+  EXPECT_LE(short_steps, 10) << tr.t.size() << " steps";
+  EXPECT_LE(tr.t.size(), 20000u + 10u);
+}
+
 // x' = 1e200 from 0: x(t) = 1e200 t. The starting step's norms overflow (f / scale ~ 1e209);
 // the step must start small, not at 0 (which was accepted with an error of 0 and never moved t),
 // and grow. The same with atol = 1e-300, where f / scale overflows from f = 1e9 on.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "blockflow/errors.h"
@@ -60,15 +61,19 @@ double DormandPrince::initial_step(OdeSystem& f, double t, const Eigen::VectorXd
 
 double DormandPrince::step(OdeSystem& f, double t, double t_target, Eigen::VectorXd& x) {
   const double remaining = t_target - t;
+  // What counts as no more than max_step: t_target - t carries the rounding of both times (a few
+  // ulps of t, 2e-15 s near t = 10), so a span of max_step between grid times may come out a
+  // hair longer; taken as max_step, it is one step, not two halves.
+  const double slack = std::max(1e-12 * remaining, 8.0 * std::numeric_limits<double>::epsilon() * std::fabs(t_target));
   if (x.size() == 0) {
     // No state: nothing to control; advance by max_step.
-    return remaining <= max_step_ ? t_target : t + max_step_;
+    return remaining <= max_step_ + slack ? t_target : t + max_step_;
   }
   if (h_ <= 0.0) h_ = initial_step(f, t, x);
   while (true) {
     double h = std::min(h_, max_step_);
     bool lands = false;
-    if (h >= remaining * (1.0 - 1e-12)) {
+    if (h >= remaining - slack) {
       h = remaining;
       lands = true;
     } else if (remaining <= 1.01 * h) {
@@ -76,7 +81,7 @@ double DormandPrince::step(OdeSystem& f, double t, double t_target, Eigen::Vecto
       // stretch it by at most 1 % to land, or, where that would pass max_step, take half the
       // way now (the next step lands). A rejected stretched step retries at most 0.9 of it,
       // which leaves more than a sliver: no step is retried unchanged.
-      if (remaining <= max_step_) {
+      if (remaining <= max_step_ + slack) {
         h = remaining;
         lands = true;
       } else {
