@@ -26,10 +26,13 @@ Sum::Sum(const BlockConfig& config) {
     add_input("u" + std::to_string(i + 1));
     signs_.push_back(signs[i] == '+' ? 1.0 : -1.0);
   }
-  add_output("y");
+  // One input: the sum of its elements, one number (Simulink's and Xcos's collapse).
+  if (signs_.size() == 1) add_output("y", 1);
+  else add_output("y");
 }
 
 void Sum::resolve_widths(std::span<const int> input_widths) {
+  if (signs_.size() == 1) return;  // y is one number, whatever u's width
   resolve_elementwise_widths(input_widths, /*scalar_expansion=*/true);
 }
 
@@ -41,6 +44,14 @@ void Sum::output(const BlockContext& ctx) const {
   double* y = ctx.out(0).data();
   const int n = ctx.out_width(0);
   const int inputs = static_cast<int>(signs_.size());
+  if (inputs == 1) {  // one input: s (u_1 + ... + u_w), one number, the elements added in order
+    const double s = signs_[0];
+    const double* u = ctx.in(0).data();
+    double acc = 0.0 + s * u[0];
+    for (int j = 1, w = ctx.in_width(0); j < w; ++j) acc += s * u[j];
+    *y = acc;
+    return;
+  }
   if (n == 1) {  // scalars (every input then has width 1): the same sum without the loops' set-up
     double acc = 0.0 + signs_[0] * ctx.in_scalar(0);
     for (int i = 1; i < inputs; ++i) acc += signs_[i] * ctx.in_scalar(i);
@@ -65,10 +76,12 @@ void register_sum(Registry& registry) {
   info.category = "math";
   info.doc =
       "Adds and subtracts its inputs: y = s1 u1 + s2 u2 + ... with s_i the i-th character of "
-      "`signs`. Inputs all of one width n, or of width 1, which is added to every element. All "
+      "`signs`. Inputs all of one width n, or of width 1, which is added to every element. With one "
+      "input (one sign) it adds that input's elements: y = s1 (u1[1] + ... + u1[w]), one number, as "
+      "Simulink's and Xcos's sum blocks collapse a single vector input (a scalar passes through, times s1). All "
       "inputs share the units of y.";
   info.inputs = {{"u1 ... un", "n or 1", "one input per sign"}};
-  info.outputs = {{"y", "n", "the signed sum"}};
+  info.outputs = {{"y", "n (1 with one input)", "the signed sum"}};
   info.params = {param("signs", ParamType::String)
                      .optional()
                      .doc("one '+' or '-' per input, e.g. \"+-\"; absent: all '+', one per connected input")};

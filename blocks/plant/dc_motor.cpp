@@ -1,6 +1,9 @@
 #include "plant/dc_motor.h"
 
 #include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
 #include <utility>
 
 #include "builtin_blocks.h"
@@ -49,6 +52,12 @@ void DcMotor::derivatives(const BlockContext& ctx, Vector xdot) const {
   double J = Jm_, load = 0.0;
   if (coupled_) {
     const double s = ctx.in_scalar(1);
+    if (s != 0.0 && s != 1.0 && s != -1.0) {  // a miswired signal, which would scale J_eq and the load
+      char text[32];
+      std::snprintf(text, sizeof text, "%.17g", s);
+      throw std::runtime_error(std::string("its engagement input is ") + text +
+                               "; expected -1, 0 or +1 (a backlash block's mode output)");
+    }
     J += lambda_ * lambda_ * JL_ * std::fabs(s);
     load = lambda_ * lambda_ * TL_ * s;
   }
@@ -66,7 +75,7 @@ void register_dc_motor(Registry& registry) {
       "J_eq dw/dt = Ki i - Bm w - lambda^2 TL s, dtheta/dt = w, with J_eq = Jm + lambda^2 JL |s|. States "
       "[current, omega, theta] start at `initial` (default 0); the outputs are states, so the motor breaks algebraic loops. With the "
       "defaults (JL = TL = 0) it is linear and has only the voltage input; with JL or TL set it also reads the "
-      "gear's engagement s (+1 engaged moving up, -1 down, 0 in the dead band: a backlash block's mode output). "
+      "gear's engagement s (+1 engaged moving up, -1 down, 0 in the dead band: a backlash block's mode output; any other value stops the run, run.block). "
       "s is read at every solver stage; when the teeth engage J_eq steps up with omega continuous (no impact is "
       "modelled). The engine does not locate the instants at which s switches (no "
       "zero-crossing detection), so with JL or TL set a step across a switch is only first-order accurate: the results "

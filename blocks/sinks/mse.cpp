@@ -58,7 +58,8 @@ void register_mse(Registry& registry) {
   info.category = "sinks";
   info.doc =
       "Tracking metric MSE% = 100 sum (r - y)^2 / sum r^2 over the hits t_k with from <= t_k < to (SPEC S11). "
-      "The final value is reported in summary.json as metrics.<block id> (null when sum r^2 = 0); the output y is "
+      "The final value is reported in summary.json as metrics.<block id> (null when sum r^2 = 0, as for a window with "
+      "no hit in the run, e.g. from >= t_end; `run` then prints a note); the output y is "
       "the running value, for plotting (0 until a sample with r != 0).";
   info.inputs = {{"reference", "1", "reference r"}, {"output", "1", "plant output y"}};
   info.outputs = {{"y", "1", "running MSE% (percent)"}};

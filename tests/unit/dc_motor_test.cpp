@@ -314,6 +314,23 @@ TEST(DcMotor, LoadTorqueActsWithTheEngagementSign) {
   }
 }
 
+// s is a mode, -1, 0 or +1: anything else (a miswired signal, 0.5) stops the run naming the
+// motor, instead of scaling J_eq and the load torque unnoticed.
+TEST(DcMotor, AnEngagementOtherThanAModeStopsTheRun) {
+  for (const char* s : {"0.5", "2", "-0.25"}) {
+    try {
+      run_json(constant_drive(10.0, R"({"JL": 0.01, "TL": 0.5})", s));
+      ADD_FAILURE() << "s = " << s << " was accepted";
+    } catch (const blockflow::RunError& e) {
+      EXPECT_EQ(e.id(), "run.block") << s;
+      EXPECT_NE(std::string(e.what()).find("block 'motor' (dc_motor) failed in derivatives()"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(std::string("its engagement input is ") + s + "; expected -1, 0 or +1"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 // Disengaged (s = 0) the load is absent entirely: the trajectory is the bare motor's, J = Jm,
 // against the exact discretisation of the nominal model.
 TEST(DcMotor, DisengagedMotorIsTheBareMotor) {

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <string>
+#include <utility>
+
 #include "blockflow/errors.h"
 #include "unit/block_test_util.h"
 
@@ -48,6 +51,21 @@ TEST(Product, WithoutOpsMultipliesEveryConnectedInput) {
 TEST(Product, IsElementwiseOnVectors) {
   auto r = run_json(two_inputs(R"({})", "[1, 2, 3]", "[4, 5, 6]"));
   EXPECT_EQ(r.recorder.trace("log").rows[0], (std::vector<double>{4.0, 10.0, 18.0}));
+}
+
+// One input of width 3: its elements multiplied, or divided in turn into 1 (Simulink's collapse).
+TEST(Product, OneVectorInputIsCollapsed) {
+  for (const auto& [ops, expected] : {std::pair<std::string, double>{"*", 24.0}, {"/", 1.0 / 24.0}}) {
+    auto r = run_json(diagram(R"([
+        {"id": "a", "type": "constant", "params": {"value": [2, 4, 3]}},
+        {"id": "p", "type": "product", "params": {"ops": ")" + ops + R"("}},
+        {"id": "log", "type": "scope", "params": {"period": 0.5}}])",
+                              R"([{"from": "a.y", "to": "p.u1"}, {"from": "p.y", "to": "log.u1"}])"));
+    const auto& tr = r.recorder.trace("log");
+    ASSERT_EQ(tr.columns, (std::vector<std::string>{"p.y"})) << ops;
+    // 2 * 4 * 3; ((1 / 2) / 4) / 3: 0.5 and 0.125 exact, then 0.125 / 3 rounded once, as 1.0 / 24.0 is
+    EXPECT_EQ(tr.rows[0][0], expected) << ops;
+  }
 }
 
 TEST(Product, ExpandsWidthOneInputs) {

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <string>
+#include <utility>
+
 #include "unit/block_test_util.h"
 
 namespace {
@@ -42,6 +45,20 @@ TEST(Sum, OneInputPassesThrough) {
       {"id": "log", "type": "scope", "params": {"period": 0.5}}])",
                             R"([{"from": "a.y", "to": "s.u1"}, {"from": "s.y", "to": "log.u1"}])"));
   EXPECT_EQ(r.recorder.trace("log").column("s.y")[0], -2.5);
+}
+
+// One input of width 3: its elements added (Simulink's and Xcos's collapse), the sign applied.
+TEST(Sum, OneVectorInputIsCollapsedToItsSum) {
+  for (const auto& [signs, expected] : {std::pair<std::string, double>{"", 10.5}, {R"(, "params": {"signs": "-"})", -10.5}}) {
+    auto r = run_json(diagram(R"([
+        {"id": "a", "type": "constant", "params": {"value": [1, 2, 7.5]}},
+        {"id": "s", "type": "sum")" + signs + R"(},
+        {"id": "log", "type": "scope", "params": {"period": 0.5}}])",
+                              R"([{"from": "a.y", "to": "s.u1"}, {"from": "s.y", "to": "log.u1"}])"));
+    const auto& tr = r.recorder.trace("log");
+    ASSERT_EQ(tr.columns, (std::vector<std::string>{"s.y"})) << signs;
+    EXPECT_EQ(tr.rows[0], (std::vector<double>{expected})) << signs;  // 1 + 2 + 7.5, and its negation
+  }
 }
 
 TEST(Sum, ExpandsWidthOneInputs) {
