@@ -418,14 +418,16 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
           diags.add("width.invalid", block_ptr(b),
                     who(b) + " output " + p.name + " has width " + std::to_string(p.width) + "; expected 1 to " + std::to_string(kMaxPortWidth));
     }
-    diags.throw_if_any();
-    // Every connection: source width equals the input's width.
+    // Every connection: source width equals the input's width. Checked also when a block failed
+    // above, wherever both widths are known: a mismatch upstream is often what made a block
+    // downstream fail (a 3-wide signal into a 2 x 2 gain, then the gain's 2 into a demux of 3).
     for (std::size_t c = 0; c < d->connections_.size(); ++c) {
       const auto& cn = d->connections_[c];
       const Block& F = *blocks[cn.from_block];
       Block& T = *blocks[cn.to_block];
       int fw = F.output_port(cn.from_port).width;
       int tw = T.input(cn.to_port).width;
+      if (fw == kInheritWidth || fw < 1 || fw > kMaxPortWidth) continue;  // not known: reported above
       if (assumed_scalar.count({cn.to_block, cn.to_port}) && fw != 1) {
         diags.add("width.unresolved", source_pointer[cn.to_block][cn.to_port],
                   "the widths around " + who(cn.to_block) + " cannot be inferred: every block in its loop inherits its "
@@ -435,7 +437,8 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
         diags.add("connect.width", source_pointer[cn.to_block][cn.to_port],
                   F.id() + "." + F.output_port(cn.from_port).name + " (width " + width_text(fw) + ") -> " + T.id() + "." +
                       T.input(cn.to_port).name + " (width " + width_text(tw) + "): widths must match; " + who(cn.to_block) +
-                      " expects width " + width_text(tw) + " at " + T.input(cn.to_port).name);
+                      " expects width " + width_text(tw) + " at " + T.input(cn.to_port).name +
+                      ", from its parameters or its type (`blockflow blocks " + T.type() + "` says which)");
       } else {
         T.set_input_width(cn.to_port, fw);
       }

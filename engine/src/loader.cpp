@@ -431,10 +431,23 @@ class Loader {
     if (sim.contains("solver")) {
       static const std::vector<std::string> solvers = {"euler", "rk4", "dopri45"};
       const json& v = sim["solver"];
+      // MATLAB's and Simulink's names of the same methods.
+      struct Alias {
+        const char *name, *ours, *method;
+      };
+      static const Alias aliases[] = {{"ode45", "dopri45", "Dormand-Prince 5(4)"},
+                                      {"rk45", "dopri45", "Dormand-Prince 5(4)"},
+                                      {"dopri5", "dopri45", "Dormand-Prince 5(4)"},
+                                      {"ode4", "rk4", "the classical Runge-Kutta"},
+                                      {"ode1", "euler", "forward Euler"}};
+      const auto hint = [&](const std::string& name) {
+        for (const Alias& a : aliases)
+          if (name == a.name) return "; " + name + "'s method, " + a.method + ", is '" + a.ours + "' here";
+        return suggest(name, solvers);
+      };
       if (!v.is_string() || std::find(solvers.begin(), solvers.end(), v.get<std::string>()) == solvers.end())
         add("sim.solver", "/simulation/solver",
-            "expected one of: " + list(solvers) + ", got " + v.dump() +
-                (v.is_string() ? suggest(v.get<std::string>(), solvers) : ""));
+            "expected one of: " + list(solvers) + ", got " + v.dump() + (v.is_string() ? hint(v.get<std::string>()) : ""));
       else s.solver = v.get<std::string>();
     }
     if (s.max_step > 0 && s.min_step > 0 && s.min_step > s.max_step)
@@ -456,7 +469,14 @@ class Loader {
     out.block = s.substr(0, dot);
     out.port = dot == std::string::npos ? "" : s.substr(dot + 1);
     if (!is_identifier(out.block) || (dot != std::string::npos && !is_identifier(out.port))) {
-      add("connect.syntax", p, "expected \"block.port\" (or \"block\" for a block with one port), got \"" + s + "\"");
+      // "e.2", Simulink's port numbering: ports have names here.
+      const bool numbered = !out.port.empty() && out.port.find_first_not_of("0123456789") == std::string::npos;
+      add("connect.syntax", p,
+          "expected \"block.port\" (or \"block\" for a block with one port), got \"" + s + "\"" +
+              (numbered && is_identifier(out.block)
+                   ? "; ports are named, not numbered: write the port's name (a sum's second input is u2, a "
+                     "demux's first output y1; `blockflow blocks TYPE` lists a type's ports)"
+                   : ""));
       return false;
     }
     return true;

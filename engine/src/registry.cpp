@@ -121,6 +121,14 @@ Params Registry::check_params(const BlockTypeInfo& info, const std::string& bloc
     }
     std::string e = check_param_value(*spec, value);
     if (!e.empty()) {
+      // A sample period (the blocks' common name for one, in seconds) written as Simulink writes it.
+      if (name == "period" && spec->unit == "s") {
+        if (value.is_number() && value.get<double>() == -1.0)
+          e += "; there is no inherited period (Simulink's -1): give the block its own period";
+        else if (value.is_array() && value.size() == 2 && value[0].is_number() && value[1].is_number() &&
+                 std::any_of(info.params.begin(), info.params.end(), [](const ParamSpec& q) { return q.name == "offset"; }))
+          e += "; for Simulink's [period, offset] give the two as \"period\" and \"offset\"";
+      }
       std::string unit = spec->unit.empty() ? "" : " [" + spec->unit + "]";
       diags.add("param.type", pointer + "/" + name, who + " parameter '" + name + "'" + unit + ": " + e);
       continue;

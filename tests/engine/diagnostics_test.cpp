@@ -120,6 +120,41 @@ TEST(Diagnostics, AMisspeltConnectionIsOneError) {
   EXPECT_EQ(only(diagram(blocks, R"([{"from": "c.y+", "to": "l.u1"}])")),
             "error[connect.syntax] /connections/0/from: expected \"block.port\" (or \"block\" for a block with one "
             "port), got \"c.y+\" (line 3)");
+  // Simulink's numbering, "l.2": told that ports have names.
+  EXPECT_EQ(only(diagram(blocks, R"([{"from": "c", "to": "l.2"}])")),
+            "error[connect.syntax] /connections/0/to: expected \"block.port\" (or \"block\" for a block with one "
+            "port), got \"l.2\"; ports are named, not numbered: write the port's name (a sum's second input is u2, a "
+            "demux's first output y1; `blockflow blocks TYPE` lists a type's ports) (line 3)");
+}
+
+// Simulink's ways of writing a sample time get a word on what to write instead.
+TEST(Diagnostics, SimulinkSampleTimesAreExplained) {
+  const auto hold = [](const std::string& period) {
+    return diagram(R"([{"id": "c", "type": "constant"}, {"id": "h", "type": "zero_order_hold", "params": {"period": )" + period +
+                       R"(}}, {"id": "l", "type": "scope"}])",
+                   R"([{"from": "c", "to": "h.u"}, {"from": "h", "to": "l.u1"}])");
+  };
+  EXPECT_EQ(only(hold("-1")),
+            "error[param.type] /blocks/1/params/period: block 'h' (zero_order_hold) parameter 'period' [s]: expected number "
+            "> 0, got number -1; there is no inherited period (Simulink's -1): give the block its own period (line 2)");
+  EXPECT_EQ(only(hold("[0.05, 0.02]")),
+            "error[param.type] /blocks/1/params/period: block 'h' (zero_order_hold) parameter 'period' [s]: expected number "
+            "> 0, got array of 2 elements; for Simulink's [period, offset] give the two as \"period\" and \"offset\" (line 2)");
+  EXPECT_EQ(only(hold("-2")).find("inherited"), std::string::npos);  // only -1 is Simulink's
+}
+
+// MATLAB's solver names point at the same method here.
+TEST(Diagnostics, MatlabSolverNamesPointAtTheSameMethod) {
+  const auto with = [](const std::string& solver) {
+    return only(R"({"blockflow": 1, "simulation": {"t_end": 1, "solver": ")" + solver + R"("},
+      "blocks": [{"id": "c", "type": "constant"}]})");
+  };
+  EXPECT_EQ(with("ode45"), "error[sim.solver] /simulation/solver: expected one of: euler, rk4, dopri45, got \"ode45\"; "
+                           "ode45's method, Dormand-Prince 5(4), is 'dopri45' here (line 1)");
+  EXPECT_NE(with("rk45").find("rk45's method, Dormand-Prince 5(4), is 'dopri45' here"), std::string::npos);
+  EXPECT_NE(with("ode4").find("ode4's method, the classical Runge-Kutta, is 'rk4' here"), std::string::npos);
+  EXPECT_NE(with("ode1").find("ode1's method, forward Euler, is 'euler' here"), std::string::npos);
+  EXPECT_NE(with("rk5").find("did you mean 'rk4'?"), std::string::npos) << with("rk5");  // the spelling hint stays
 }
 
 // A bad parameter and a connection from that block to a block that does not exist are two
@@ -291,7 +326,25 @@ TEST(Diagnostics, WidthMismatchNamesBothEndsAndBothWidths) {
                              {"id": "m", "type": "gain", "params": {"k": [[1, 0], [0, 1]]}}])",
                          R"([{"from": "c.y", "to": "m.u"}])")),
             "error[connect.width] /connections/0: c.y (width 3) -> m.u (width 2): widths must match; block 'm' (gain) "
-            "expects width 2 at u (line 4)");
+            "expects width 2 at u, from its parameters or its type (`blockflow blocks gain` says which) (line 4)");
+}
+
+// A mismatch upstream is reported with the failure it causes downstream: the 3-wide mux into a
+// 2 x 2 gain, whose 2 then fail a demux that needs 3.
+TEST(Diagnostics, AWidthMismatchUpstreamIsReportedWithTheBlockItMadeFail) {
+  const auto d = rejection(diagram(R"([{"id": "c1", "type": "constant"}, {"id": "c2", "type": "constant", "params": {"value": [2, 3]}},
+                             {"id": "m", "type": "mux"}, {"id": "K", "type": "gain", "params": {"k": [[1, 0], [0, 1]]}},
+                             {"id": "d", "type": "demux", "params": {"widths": [1, 2]}},
+                             {"id": "log", "type": "scope"}])",
+                                   R"([{"from": "c1", "to": "m.u1"}, {"from": "c2", "to": "m.u2"}, {"from": "m", "to": "K"},
+                             {"from": "K", "to": "d"}, {"from": "d.y1", "to": "log.u1"}, {"from": "d.y2", "to": "log.u2"}])"));
+  std::string all;
+  for (const auto& x : d) all += x.format() + "\n";
+  ASSERT_EQ(d.size(), 2u) << all;
+  EXPECT_NE(all.find("error[connect.width] /connections/2: m.y (width 3) -> K.u (width 2): widths must match"), std::string::npos)
+      << all;
+  EXPECT_NE(all.find("error[block.invalid] /blocks/4: block 'd' (demux): input u has width 2; expected 3"), std::string::npos)
+      << all;
 }
 
 TEST(Diagnostics, AlgebraicLoopListsTheWholeCycle) {
