@@ -118,7 +118,7 @@ bool PluginLoader::load(const PluginRef& ref, Diagnostics& diags) {
         msg += "; to load " + (base / ref.name).string() + ", write " + quoted("./" + ref.name);
       else if (!ref.base.empty() && fs::exists(cwd / ref.name, ec))  // a diagram's plugin, found in the current folder
         msg += "; to load " + (cwd / ref.name).lexically_normal().string() + ", write its path relative to the diagram's folder, " +
-               quoted(fs::path(cwd / ref.name).lexically_normal().lexically_relative(fs::absolute(base, ec)).string());
+               quoted(fs::path(cwd / ref.name).lexically_normal().lexically_relative(fs::absolute(base, ec).lexically_normal()).string());
       return fail("plugin.not_found", msg);
     }
   }

@@ -167,6 +167,8 @@ TestConfig read_test_config(const DiagramSpec& spec) {
           (bound == "min" ? x.min : x.max) = v.get<double>();
         }
         if (!x.min && !x.max) diags.add(ptr, "give \"min\", \"max\" or both");
+        if (x.min && x.max && *x.min > *x.max)  // no value could pass: a mistake, not a test
+          diags.add(ptr, "min " + json(*x.min).dump() + " is above max " + json(*x.max).dump() + "; expected min <= max");
         c.expectations.push_back(x);
       }
     }

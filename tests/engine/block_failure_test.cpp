@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <string>
 
 #include "blockflow/diagram_builder.h"
@@ -356,6 +357,35 @@ TEST_F(BlockFailureCli, TheCommandLineExitsTwoOrThreeAndKeepsTheRows) {
   const auto sweep = nlohmann::json::parse(out.substr(out.find('{')));
   EXPECT_FALSE(sweep["runs"][0]["completed"].get<bool>()) << out;
   EXPECT_NE(sweep["runs"][0]["error"].get<std::string>().find("error[run.metrics]"), std::string::npos) << out;
+}
+
+// A block whose report_metrics() throws loses its own metrics, not the other blocks': in run's
+// summary.json and in sweep's row alike, and run's last line says the run completed.
+TEST_F(BlockFailureCli, AFailingMetricLosesOnlyItsBlocksMetrics) {
+  std::string text = faulty("report_metrics");
+  std::ifstream in(text);
+  std::string d((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // r = 1, y = 1 - 0.5 = 0.5 at every hit: MSE% = 100 * 0.25 / 1 = 25
+  d.replace(d.find(R"({"id": "s", "type": "scope")"), 0, R"({"id": "half", "type": "constant", "params": {"value": 0.5}},
+               {"id": "m", "type": "mse", "params": {"period": 0.1}},
+               )");
+  d.replace(d.find(R"({"from": "bad.y")"), 0, R"({"from": "k.y", "to": "m.reference"}, {"from": "half.y", "to": "m.output"},
+               )");
+  const std::string file = TempFolderTest::write("metrics.json", d);
+  std::string out;
+  EXPECT_EQ(run_cli("run " + file + " --out " + (dir_ / "r").string(), &out), 3) << out;
+  EXPECT_NE(out.find("the run completed and its CSV files are in"), std::string::npos) << out;
+  EXPECT_EQ(out.find("did not complete"), std::string::npos) << out;
+  std::ifstream summary_file(dir_ / "r" / "summary.json");
+  const auto summary = nlohmann::json::parse(summary_file);
+  EXPECT_TRUE(summary["completed"].get<bool>());
+  EXPECT_DOUBLE_EQ(summary["metrics"]["m"].get<double>(), 25.0);
+  EXPECT_EQ(run_cli("sweep " + file + " --json --values bad.from=0,0.5", &out), 3) << out;
+  const auto sweep = nlohmann::json::parse(out.substr(out.find('{')));
+  for (const auto& row : sweep["runs"]) {
+    EXPECT_FALSE(row["completed"].get<bool>()) << out;
+    EXPECT_DOUBLE_EQ(row["metrics"]["m"].get<double>(), 25.0) << out;
+  }
 }
 
 }  // namespace

@@ -364,5 +364,18 @@ TEST_F(CliOutput, SweepRangeEndingAtTheLargestIntegerStops) {
   EXPECT_EQ(nlohmann::json::parse(text)["runs"].size(), 2u);
 }
 
+// A metric with no value is null in summary.json and named in a note: here an mse whose window
+// begins after the run's end (t_end 0.1, from 5).
+TEST_F(CliOutput, AMetricWithNoValueIsNoted) {
+  const auto d = write("gain_mse.json", kGainMse);
+  std::string text;
+  EXPECT_EQ(run_cli("run " + d + " --set err.from=5 --out " + (dir_ / "o").string(), &text), 0) << text;
+  EXPECT_NE(text.find("note: metric 'err' has no value (null in summary.json)"), std::string::npos) << text;
+  std::ifstream summary(dir_ / "o" / "summary.json");
+  EXPECT_TRUE(nlohmann::json::parse(summary)["metrics"]["err"].is_null());
+  EXPECT_EQ(run_cli("run " + d + " --out " + (dir_ / "p").string(), &text), 0) << text;
+  EXPECT_EQ(text.find("note:"), std::string::npos) << text;  // k = 1: MSE 0, a value
+}
+
 }  // namespace
 }  // namespace blockflow::testing

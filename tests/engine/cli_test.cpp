@@ -194,7 +194,10 @@ TEST_F(Cli, ValidateBlocksAndGraph) {
   EXPECT_EQ(run_cli("blocks dc_motor", &out), 0);
   EXPECT_NE(out.find("at most 3 elements"), std::string::npos) << out;
   EXPECT_EQ(run_cli("blocks dc_moter 2>&1", &out), 2);
-  EXPECT_NE(out.find("no block type 'dc_moter'; did you mean 'dc_motor'? (`blockflow blocks` lists them)"), std::string::npos) << out;
+  EXPECT_NE(out.find("no block type 'dc_moter'; did you mean 'dc_motor'? (`blockflow blocks` lists them; a plugin's types "
+                     "need its library: blockflow blocks --plugin LIB)"),
+            std::string::npos)
+      << out;
   EXPECT_EQ(run_cli("graph " + d, &out), 0);
   EXPECT_NE(out.find("digraph \"hold_demo\""), std::string::npos);
   EXPECT_NE(out.find("\"src\" -> \"hold\" [label=\"y -> u (1)\"]"), std::string::npos) << out;

@@ -277,6 +277,12 @@ TEST_F(Plugins, NamesWithoutASlashComeFromBlockflowPluginPath) {
                                    ", write its path relative to the diagram's folder, \"../libhere.so\""),
             std::string::npos)
       << out;
+  // The same diagram named by a relative path through '..' (the folder's spelling is not normal).
+  fs::create_directories(dir_ / "other");
+  write("sub/here.json", offset_diagram(R"("libhere.so")"));
+  EXPECT_EQ(run_shell("cd " + dir_.string() + " && env " + env + cli + " validate other/../sub/here.json", &out), 2) << out;
+  EXPECT_NE(errors(out).at(0).find(", write its path relative to the diagram's folder, \"../libhere.so\""), std::string::npos)
+      << out;
   // And that path works.
   write("sub/here.json", offset_diagram(R"("../libhere.so")"));
   EXPECT_EQ(run_shell("cd " + dir_.string() + " && env " + env + cli + " validate " + d3, &out), 0) << out;

@@ -215,6 +215,22 @@ TEST(Regression, TestConfigProblemsNameTheirLine) {
   }
 }
 
+// Bounds that no value can meet are a mistake in the test, said before anything runs.
+TEST(Regression, AMinAboveTheMaxIsRefused) {
+  const DiagramSpec spec = parse_diagram(R"({"blockflow": 1, "simulation": {"t_end": 1},
+      "blocks": [{"id": "c", "type": "constant"}],
+      "expect": {"metrics.e": {"min": 3, "max": 2}, "metrics.f": {"min": 2, "max": 2}}})",
+                                         "bounds.json");
+  try {
+    read_test_config(spec);
+    FAIL() << "min 3 > max 2 was accepted";
+  } catch (const DiagramError& e) {
+    ASSERT_EQ(e.diagnostics().size(), 1u) << e.what();  // min = max is allowed
+    EXPECT_EQ(e.diagnostics()[0].format(),
+              "error[test.config] /expect/metrics.e: min 3.0 is above max 2.0; expected min <= max (line 3)");
+  }
+}
+
 // ---- the command, on a copy of the first-order lag example ----
 
 class RegressionCli : public ::testing::Test {

@@ -424,6 +424,13 @@ int cmd_run(const Common& c, const std::string& out_opt, bool quiet, bool no_plo
                          "(summary.json's \"plots\" says which plots were drawn)\n", out.string().c_str());
     return kExitRun;
   }
+  if (code != kExitOk && metrics_failure && summary["completed"] == true) {
+    // The run itself completed; only a block's metrics are missing (summary.json says so too).
+    std::fprintf(stderr, "%s\n", error.c_str());
+    std::fprintf(stderr, "blockflow: the run completed and its CSV files are in %s/; that block's metrics are missing from "
+                         "summary.json (\"completed\": true, \"error\" names it)\n", out.string().c_str());
+    return code;
+  }
   if (code != kExitOk) {
     std::fprintf(stderr, "%s\n", error.c_str());
     // The rows of every finished major step are written: up to t when interrupted, or when the
@@ -432,6 +439,13 @@ int cmd_run(const Common& c, const std::string& out_opt, bool quiet, bool no_plo
                  out.string().c_str());
     return code;
   }
+  // A metric with no value (an mse whose window saw no r != 0: a window after the run's end, a
+  // zero reference) is null in summary.json: said here too, so that it is not missed.
+  for (const auto& [name, value] : summary["metrics"].items())
+    if (value.is_null())
+      std::fprintf(stderr, "note: metric '%s' has no value (null in summary.json): its block saw nothing to measure "
+                           "in this run (an mse: no sample with r != 0 in its window, which may begin after the run's end)\n",
+                   name.c_str());
   if (!quiet)
     std::printf("%s: %lld steps, %s s simulated in %s s wall -> %s/\n", spec.name.c_str(), sim->steps(),
                 seconds_text(sim->context().t).c_str(), seconds_text(wall_s).c_str(), out.string().c_str());
@@ -540,8 +554,9 @@ int cmd_blocks(const std::string& type, bool markdown, const std::vector<std::st
   }
   const bf::BlockTypeInfo* info = registry.find(type);
   if (!info) {
-    std::fprintf(stderr, "error[block.unknown_type] no block type '%s'%s (`blockflow blocks` lists them)\n", type.c_str(),
-                 registry.type_hint(type).c_str());
+    std::fprintf(stderr, "error[block.unknown_type] no block type '%s'%s (`blockflow blocks` lists them%s)\n", type.c_str(),
+                 registry.type_hint(type).c_str(),
+                 plugins.empty() ? "; a plugin's types need its library: blockflow blocks --plugin LIB" : "");
     return kExitInvalid;
   }
   std::printf("%s (%s, from %s)\n\n%s\n\n", info->type.c_str(), info->category.c_str(), info->owner.c_str(), info->doc.c_str());

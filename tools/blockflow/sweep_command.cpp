@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -130,7 +131,13 @@ RunOutcome run_one(const SweepOptions& o, const std::string& name, const nlohman
     } catch (const RunError& e) {
       r.error = e.format();
     }
-    for (const auto& [k, v] : sim.metrics()) r.metrics[k] = v;  // a block's report_metrics() may throw
+    // A block whose report_metrics() throws loses its own metrics, not the others' (as in run).
+    std::optional<RunError> metrics_failure;
+    for (const auto& [k, v] : sim.metrics(&metrics_failure)) r.metrics[k] = v;
+    if (metrics_failure) {
+      r.completed = false;
+      if (r.error.empty()) r.error = metrics_failure->format();
+    }
   } catch (const DiagramError& e) {
     // The value may be what is wrong (a period of 0 is refused, 0.01 was not): say which run —
     // for the diagram's own problems, not for the file's syntax, the command line or plugins.
@@ -264,7 +271,8 @@ int run_sweep_command(const SweepOptions& o) {
     std::printf("\n");
   }
   if (keys.empty()) {
-    std::printf("(no metrics: no block of the diagram reports one; mse does)\n");
+    // A run that failed may have lost metrics its diagram does report: say so only of a clean sweep.
+    std::printf(all_ok ? "(no metrics: no block of the diagram reports one; mse does)\n" : "(no metrics from these runs)\n");
     return all_ok ? 0 : 3;
   }
   for (const auto* agg : {&mean, &worst}) {
