@@ -33,13 +33,13 @@ namespace {
 // One classical Runge-Kutta step, x1 = x0 + h/6 (k1 + 2 k2 + 2 k3 + k4). Plain loops rather than
 // Eigen expressions: the state is often a handful of values, where a dynamic-size expression's
 // set-up costs more than its arithmetic. kSize > 0: the size as a constant (the loops unroll);
-// 0: read at run time. Same operations, same order either way.
+// 0: read at run time. Same operations, same order either way. half = h / 2 and sixth = h / 6
+// come from the plan (made once for its steps).
 template <int kSize>
-void rk4(OdeSystem& f, double t, double h, Eigen::VectorXd& x, Eigen::VectorXd& k1, Eigen::VectorXd& k2,
-         Eigen::VectorXd& k3, Eigen::VectorXd& k4, Eigen::VectorXd& tmp) {
+void rk4(OdeSystem& f, double t, double h, double half, double sixth, Eigen::VectorXd& x, Eigen::VectorXd& k1,
+         Eigen::VectorXd& k2, Eigen::VectorXd& k3, Eigen::VectorXd& k4, Eigen::VectorXd& tmp) {
   const Eigen::Index size = kSize > 0 ? kSize : x.size();
   double* const xs = x.data();
-  const double half = 0.5 * h, sixth = h / 6.0;
   f.derivatives(t, x, k1);
   for (Eigen::Index i = 0; i < size; ++i) tmp[i] = xs[i] + half * k1[i];
   f.derivatives(t + half, tmp, k2);
@@ -61,6 +61,8 @@ double FixedStep::step(OdeSystem& f, double t, double t_target, Eigen::VectorXd&
   if (!(t_target == plan_target_ && t == plan_next_t_ && plan_left_ > 0)) {
     plan_steps_ = plan_left_ = steps_left(t_target - t, inv_max_step_);
     plan_h_ = (t_target - t) / static_cast<double>(plan_steps_);
+    plan_half_ = 0.5 * plan_h_;  // made once per plan, not per step: a division less per step
+    plan_sixth_ = plan_h_ / 6.0;
     plan_t0_ = t;
     plan_target_ = t_target;
   }
@@ -73,11 +75,11 @@ double FixedStep::step(OdeSystem& f, double t, double t_target, Eigen::VectorXd&
       for (Eigen::Index i = 0; i < size; ++i) xs[i] += h * k1_[i];
     } else {
       switch (size) {
-        case 1: rk4<1>(f, t, h, x, k1_, k2_, k3_, k4_, tmp_); break;
-        case 2: rk4<2>(f, t, h, x, k1_, k2_, k3_, k4_, tmp_); break;
-        case 3: rk4<3>(f, t, h, x, k1_, k2_, k3_, k4_, tmp_); break;
-        case 4: rk4<4>(f, t, h, x, k1_, k2_, k3_, k4_, tmp_); break;
-        default: rk4<0>(f, t, h, x, k1_, k2_, k3_, k4_, tmp_); break;
+        case 1: rk4<1>(f, t, h, plan_half_, plan_sixth_, x, k1_, k2_, k3_, k4_, tmp_); break;
+        case 2: rk4<2>(f, t, h, plan_half_, plan_sixth_, x, k1_, k2_, k3_, k4_, tmp_); break;
+        case 3: rk4<3>(f, t, h, plan_half_, plan_sixth_, x, k1_, k2_, k3_, k4_, tmp_); break;
+        case 4: rk4<4>(f, t, h, plan_half_, plan_sixth_, x, k1_, k2_, k3_, k4_, tmp_); break;
+        default: rk4<0>(f, t, h, plan_half_, plan_sixth_, x, k1_, k2_, k3_, k4_, tmp_); break;
       }
     }
   }

@@ -19,6 +19,7 @@ class FixedStep : public Solver {
   // The steps planned towards plan_target_: plan_steps_ of plan_h_ from plan_t0_, plan_left_ of
   // them still to take, the next from plan_next_t_.
   double plan_target_ = 0.0, plan_t0_ = 0.0, plan_next_t_ = 0.0, plan_h_ = 0.0;
+  double plan_half_ = 0.0, plan_sixth_ = 0.0;  // h / 2 and h / 6 of the plan
   long long plan_steps_ = 0, plan_left_ = 0;
 };
 
