@@ -165,6 +165,7 @@ Scope::Scope(const BlockConfig& config) {
       !std::all_of(config.connected_inputs.begin(), config.connected_inputs.end(), numbered);
   if (params.has("labels") && !(misnamed_input && static_cast<int>(params.strings("labels").size()) != n)) {
     labels_ = params.strings("labels");
+    labels_given_ = true;
     if (static_cast<int>(labels_.size()) != n) {
       throw ParamError("labels", "expected one label per input (" + std::to_string(n) + "), got " +
                                      std::to_string(labels_.size()));
@@ -221,9 +222,13 @@ void Scope::resolve_widths(std::span<const int> input_widths) {
     sorted.push_back("t");
     std::sort(sorted.begin(), sorted.end());
     const auto twice = std::adjacent_find(sorted.begin(), sorted.end());
-    if (twice != sorted.end())
-      throw BlockError(*twice == "t" ? std::string("a column would be named 't', the name of the time column; give another label")
-                                     : "two columns would be named '" + std::string(*twice) + "'; give `labels` that tell them apart");
+    if (twice != sorted.end()) {
+      const std::string why = *twice == "t"
+                                  ? std::string("a column would be named 't', the name of the time column; give another label")
+                                  : "two columns would be named '" + std::string(*twice) + "'; give `labels` that tell them apart";
+      if (labels_given_) throw ParamError("labels", why);  // the message points at the labels
+      throw BlockError(why);
+    }
   }
   for (std::size_t p = 0; p < plots_.size(); ++p) {
     ScopePlot& plot = plots_[p];

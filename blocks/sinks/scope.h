@@ -48,6 +48,7 @@ class Scope final : public Block {
 
  private:
   std::vector<std::string> labels_;   // one per input
+  bool labels_given_ = false;          // labels_ from the `labels` parameter (not from the sources)
   std::vector<std::string> columns_;  // one per input element, once widths are known
   std::vector<ScopePlot> plots_;
   std::vector<bool> plot_signals_given_;  // per plot: `signals` was written (else: all columns)

@@ -867,7 +867,21 @@ std::unique_ptr<Diagram> build_diagram(const DiagramSpec& spec, const Registry& 
   }
   for (const auto& id : spec.broken_blocks) builder.ignore_block(id);
   for (const auto& id : spec.miswired_blocks) builder.mark_miswired(id);
+  // A sample-time message points at the block (the builder knows blocks, not their JSON); when
+  // the block's parameters hold the period (or the offset the message is about), at that.
+  std::map<std::string, const BlockSpec*> spec_at;
+  for (const auto& bs : spec.blocks) spec_at.emplace(bs.pointer, &bs);
   auto with_lines = [&](std::vector<Diagnostic> list) {
+    for (auto& d : list) {
+      if (d.id.rfind("sample_time.", 0) != 0) continue;
+      const auto it = spec_at.find(d.pointer);
+      if (it == spec_at.end() || !it->second->params.is_object()) continue;
+      const nlohmann::json& params = it->second->params;
+      const std::string& m = d.message;
+      const bool about_offset = m.find(" has offset ") != std::string::npos || m.find("'s offset, ") != std::string::npos;
+      const char* key = about_offset ? "offset" : "period";
+      if (params.contains(key)) d.pointer += std::string("/params/") + key;
+    }
     if (spec.line_of)
       for (auto& d : list)
         if (d.line == 0 && !d.pointer.empty()) d.line = spec.line_of(d.pointer);

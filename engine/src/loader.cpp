@@ -37,6 +37,22 @@ bool is_safe_name(const std::string& s) {
   return std::all_of(s.begin(), s.end(), [](char c) { return is_alpha(c) || is_digit(c) || c == '.' || c == '-'; });
 }
 
+// Whether `pointer` is one of `values` or inside one of them.
+bool at_or_inside(const std::string& pointer, const std::vector<std::string>& values) {
+  for (const std::string& v : values)
+    if (pointer.compare(0, v.size(), v) == 0 && (pointer.size() == v.size() || pointer[v.size()] == '/')) return true;
+  return false;
+}
+
+// Why is_safe_name(s) is false, for diagram.name.
+std::string name_problem(const std::string& s) {
+  const std::string rule = "the name is used as a folder name: 1 to 128 letters, digits, '_', '-', '.', the first a letter, digit or '_'";
+  if (s.empty()) return rule + "; got an empty name";
+  if (s.size() > 128) return rule + "; got a name of " + std::to_string(s.size()) + " characters";
+  if (s[0] == '.' || s[0] == '-') return rule + "; got " + json(s).dump(-1, ' ', false, json::error_handler_t::replace) + ", which starts with '" + s[0] + "'";
+  return rule + "; got " + json(s).dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
 std::string type_name(const json& v) {
   switch (v.type()) {
     case json::value_t::null: return "null";
@@ -168,7 +184,7 @@ class Loader {
       const json& n = doc["name"];
       if (!n.is_string()) add("diagram.type", "/name", "expected a string, got " + type_name(n));
       else if (!is_safe_name(n.get<std::string>()))
-        add("diagram.name", "/name", "the name is used as a folder name: letters, digits, '_', '-', '.' only, got " + n.dump());
+        add("diagram.name", "/name", name_problem(n.get<std::string>()));
       else spec.name = n.get<std::string>();
     }
     if (spec.name.empty()) {
@@ -329,13 +345,17 @@ class Loader {
     spec.source = source_;
     spec.document = std::move(doc);
     auto lines = std::make_shared<detail::JsonLines>(std::move(lines_));
-    spec.line_of = [lines](const std::string& pointer) { return lines->line(pointer); };
+    // A value given on the command line is in no line of the file: a message about it, or
+    // about anything inside it, gives no line.
+    spec.line_of = [lines, overridden = overridden_](const std::string& pointer) {
+      return at_or_inside(pointer, overridden) ? 0 : lines->line(pointer);
+    };
     return spec;
   }
 
  private:
   void add(std::string id, std::string pointer, std::string message) {
-    int line = lines_.line(pointer);
+    int line = at_or_inside(pointer, overridden_) ? 0 : lines_.line(pointer);
     diags_.add(std::move(id), std::move(pointer), std::move(message), line);
   }
 
@@ -496,17 +516,27 @@ class Loader {
           continue;
         }
         doc["parameters"][o.target] = o.value;
+        overridden_.push_back("/parameters/" + escape_pointer_token(o.target));
         continue;
       }
       const std::string id = o.target.substr(0, dot), name = o.target.substr(dot + 1);
       json* target = nullptr;
+      std::size_t index = 0;
       if (doc.contains("blocks") && doc["blocks"].is_array())
-        for (auto& b : doc["blocks"])
-          if (b.is_object() && b.contains("id") && b["id"] == id) target = &b;
+        for (std::size_t i = 0; i < doc["blocks"].size(); ++i) {
+          json& b = doc["blocks"][i];
+          if (b.is_object() && b.contains("id") && b["id"] == id) {
+            target = &b;
+            index = i;
+          }
+        }
       if (!target && id == "simulation") {
         // A "simulation" that is not an object stays as it is, to be reported (diagram.type).
         if (!doc.contains("simulation")) doc["simulation"] = json::object();
-        if (doc["simulation"].is_object()) doc["simulation"][name] = o.value;
+        if (doc["simulation"].is_object()) {
+          doc["simulation"][name] = o.value;
+          overridden_.push_back("/simulation/" + escape_pointer_token(name));
+        }
         continue;
       }
       if (!target) {
@@ -515,6 +545,7 @@ class Loader {
       }
       if (!target->contains("params") || !(*target)["params"].is_object()) (*target)["params"] = json::object();
       (*target)["params"][name] = o.value;
+      overridden_.push_back("/blocks/" + std::to_string(index) + "/params/" + escape_pointer_token(name));
     }
     if (options.t_end) {
       if (!std::isfinite(*options.t_end)) {
@@ -524,7 +555,10 @@ class Loader {
         return;
       }
       if (!doc.contains("simulation")) doc["simulation"] = json::object();
-      if (doc["simulation"].is_object()) doc["simulation"]["t_end"] = *options.t_end;
+      if (doc["simulation"].is_object()) {
+        doc["simulation"]["t_end"] = *options.t_end;
+        overridden_.push_back("/simulation/t_end");
+      }
     }
   }
 
@@ -532,6 +566,7 @@ class Loader {
   std::string source_;
   detail::JsonLines lines_;
   Diagnostics diags_;
+  std::vector<std::string> overridden_;  // pointers of the values the overrides replaced
 };
 
 }  // namespace

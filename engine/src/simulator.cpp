@@ -204,8 +204,9 @@ Simulator::Simulator(const Diagram& diagram, SimulationSettings settings)
     const double ticks = std::ceil(settings_.t_end / diagram_.base_period() - 1e-9);
     if (ticks > 9e15)
       throw settings_error("/simulation/t_end", "t_end / base tick (" + time_text(diagram_.base_period()) +
-                                                    " s, from " + diagram_.base_tick_source() + ") is " + time_text(ticks) +
-                                                    " ticks; at most 9e15 (shorten t_end or use longer periods)");
+                                                    " s, from " + diagram_.base_tick_source() + ") is " +
+                                                    (std::isfinite(ticks) ? time_text(ticks) + " ticks" : std::string("more ticks than a double holds")) +
+                                                    "; at most 9e15 (shorten t_end or use longer periods)");
     end_tick_ = static_cast<long long>(ticks);
     // With exact tick times the first tick at or after t_end is found exactly (the estimate's
     // 1e-9 of a tick is too little once a run has millions of them: a row at t_end itself, or

@@ -82,6 +82,50 @@ TEST_F(Cli, SetOverridesBlockAndDiagramParametersAndTEnd) {
   EXPECT_NE(out.find("the diagram has no block 'nosuch'"), std::string::npos) << out;
 }
 
+// A value given on the command line is in no line of the file: its message has no "(line N)",
+// where the same mistake written in the file has its line. Of two --set of one key the last
+// wins, and --t-end wins over --set simulation.t_end in either order.
+TEST_F(Cli, AMistakeInAnOverrideHasNoLineAndTheLastOverrideWins) {
+  const auto d = write("hold.json", kHold);
+  std::string out;
+  EXPECT_EQ(run_cli("validate " + d + " --set src.amplitude=abc", &out), 2);
+  EXPECT_NE(out.find("error[param.type] /blocks/0/params/amplitude: block 'src' (sine) parameter 'amplitude': expected number, "
+                     "got string \"abc\"\n"),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(run_cli("validate " + d + " --set src.amplitud=1", &out), 2);
+  EXPECT_NE(out.find("error[param.unknown] /blocks/0/params/amplitud: "), std::string::npos) << out;
+  EXPECT_EQ(out.find("(line"), std::string::npos) << out;
+  EXPECT_EQ(run_cli("validate " + d + " --set simulation.max_step=-1", &out), 2);
+  EXPECT_NE(out.find("/simulation/max_step"), std::string::npos) << out;
+  EXPECT_EQ(out.find("(line"), std::string::npos) << out;
+  std::string text = kHold;
+  text.replace(text.find("\"amplitude\": 20"), 15, "\"amplitude\": \"abc\"");
+  EXPECT_EQ(run_cli("validate " + write("in_file.json", text), &out), 2);
+  EXPECT_NE(out.find("got string \"abc\" (line 6)"), std::string::npos) << out;
+  ASSERT_EQ(run_cli("run " + d + " -q --out " + (dir_ / "a").string() + " --set Tm=0.5 --set Tm=0.1"), 0);
+  EXPECT_EQ(lines(dir_ / "a" / "log.csv"), 11u);
+  ASSERT_EQ(run_cli("run " + d + " -q --out " + (dir_ / "b").string() + " --t-end 0.5 --set simulation.t_end=0.2"), 0);
+  EXPECT_EQ(lines(dir_ / "b" / "log.csv"), 51u);
+  ASSERT_EQ(run_cli("run " + d + " -q --out " + (dir_ / "c").string() + " --set simulation.t_end=0.2 --t-end 0.5"), 0);
+  EXPECT_EQ(lines(dir_ / "c" / "log.csv"), 51u);
+}
+
+// The name's message says which rule the name breaks.
+TEST_F(Cli, ABadNameSaysWhichRuleItBreaks) {
+  std::string text = kHold, out;
+  text.replace(text.find("\"hold_demo\""), 11, "\".x\"");
+  EXPECT_EQ(run_cli("validate " + write("dot.json", text), &out), 2);
+  EXPECT_NE(out.find("error[diagram.name] /name: the name is used as a folder name: 1 to 128 letters, digits, '_', '-', '.', "
+                     "the first a letter, digit or '_'; got \".x\", which starts with '.'"),
+            std::string::npos)
+      << out;
+  text = kHold;
+  text.replace(text.find("\"hold_demo\""), 11, "\"" + std::string(129, 'a') + "\"");
+  EXPECT_EQ(run_cli("validate " + write("long.json", text), &out), 2);
+  EXPECT_NE(out.find("; got a name of 129 characters"), std::string::npos) << out;
+}
+
 // --t-end nan, inf, 1e400 (which converts to inf), 1e-400 (to 0), -1, hexadecimal (which strtod
 // would read: 0x10 as 16) or text that is not a number: refused with the text given, not as
 // JSON's "null" or 0, by run, validate and sweep, with nothing written.

@@ -68,7 +68,7 @@ TEST(Diagnostics, ABaseTickTooFineNamesTheBlockThatSetsIt) {
   };
   const std::string builder = only(with("1e-300", R"(, "params": {"period": 0.1})"));
   // The hold's 1e-300 s is further from 1 s than the scope's 0.1 s: the message is at the hold.
-  EXPECT_NE(builder.find("error[sample_time.invalid] /blocks/2: block 'h' (zero_order_hold)'s period, 1e-300 s, makes the "
+  EXPECT_NE(builder.find("error[sample_time.invalid] /blocks/2/params/period: block 'h' (zero_order_hold)'s period, 1e-300 s, makes the "
                          "base tick of 1e-300 s: block 's' (scope)'s period 0.1 s is 1e+299 ticks of it"),
             std::string::npos)
       << builder;
@@ -297,11 +297,11 @@ TEST(Diagnostics, ASampleTimeErrorPointsAtThePeriodOutOfRange) {
     const auto d = rejection(diagram(blocks + "]", "[]"));
     return d.empty() ? std::string("accepted") : d[0].id + " " + d[0].pointer;
   };
-  EXPECT_EQ(first_error({"0.01", "1e-300"}), "sample_time.invalid /blocks/1");
-  EXPECT_EQ(first_error({"0.01", "0.02", "5e-324"}), "sample_time.incommensurate /blocks/2");
-  EXPECT_EQ(first_error({"1e17", "0.01"}), "sample_time.invalid /blocks/0");
-  EXPECT_EQ(first_error({"0.1", "0.0333333333"}), "sample_time.incommensurate /blocks/0");  // no outlier: as before
-  EXPECT_EQ(first_error({"1e-5", "0.0333333333"}), "sample_time.incommensurate /blocks/1");  // 10 µs is an ordinary period
+  EXPECT_EQ(first_error({"0.01", "1e-300"}), "sample_time.invalid /blocks/1/params/period");
+  EXPECT_EQ(first_error({"0.01", "0.02", "5e-324"}), "sample_time.incommensurate /blocks/2/params/period");
+  EXPECT_EQ(first_error({"1e17", "0.01"}), "sample_time.invalid /blocks/0/params/period");
+  EXPECT_EQ(first_error({"0.1", "0.0333333333"}), "sample_time.incommensurate /blocks/0/params/period");  // no outlier: as before
+  EXPECT_EQ(first_error({"1e-5", "0.0333333333"}), "sample_time.incommensurate /blocks/1/params/period");  // 10 µs is an ordinary period
 }
 
 // u3 on a sum of two signs is not a misspelt u1: the message says how many inputs it has.
@@ -461,6 +461,15 @@ TEST(Diagnostics, FormatEscapesBytesThatAreNotText) {
   EXPECT_EQ(printable_text("\xe2\x8a"), "\\xe2\\x8a");          // cut short
   Diagnostic d{"json.parse", "/a\x01", "bad \xff byte", 3};
   EXPECT_EQ(d.format(), "error[json.parse] /a\\x01: bad \\xff byte (line 3)");
+}
+
+// A scope column that would be named "t" (the time column's name) comes from a label given in
+// `labels` (the message points at them) or from a signal's source (it points at the block).
+TEST(Diagnostics, AColumnNamedTPointsAtTheLabelsThatNameIt) {
+  EXPECT_EQ(only(diagram(R"([{"id": "c", "type": "constant"}, {"id": "log", "type": "scope", "params": {"labels": ["t"]}}])",
+                         R"([{"from": "c.y", "to": "log.u1"}])")),
+            "error[param.value] /blocks/1/params/labels: block 'log' (scope) parameter 'labels': a column would be named 't', "
+            "the name of the time column; give another label (line 2)");
 }
 
 }  // namespace
