@@ -816,6 +816,24 @@ std::unique_ptr<Diagram> DiagramBuilder::build() {
   return d;
 }
 
+namespace {
+// Which of its block's sample-time parameters a sample_time.* message is about, "period" or
+// "offset", or nullptr when it does not tell. The builder's messages are about the block they
+// point at ("block 'h' (zero_order_hold) has offset …", "…'s period, 1e-300 s, makes the base
+// tick …"), or list each block's value with its kind ("0.01 s (block 'h' (…)'s period)").
+const char* sample_time_subject(const BlockSpec& bs, const std::string& message) {
+  const std::string who = "block '" + bs.id + "' (" + bs.type + ")";
+  if (message.compare(0, who.size(), who) == 0) {
+    const std::string rest = message.substr(who.size());
+    return rest.rfind(" has offset ", 0) == 0 || rest.rfind("'s offset, ", 0) == 0 ? "offset" : "period";
+  }
+  const bool period = message.find(who + "'s period") != std::string::npos;
+  const bool offset = message.find(who + "'s offset") != std::string::npos;
+  if (period == offset) return nullptr;  // neither, or both listed
+  return period ? "period" : "offset";
+}
+}  // namespace
+
 std::unique_ptr<Diagram> build_diagram(const DiagramSpec& spec, const Registry& registry) {
   Diagnostics diags;
   diags.append(spec.deferred);
@@ -868,20 +886,15 @@ std::unique_ptr<Diagram> build_diagram(const DiagramSpec& spec, const Registry& 
   for (const auto& id : spec.broken_blocks) builder.ignore_block(id);
   for (const auto& id : spec.miswired_blocks) builder.mark_miswired(id);
   // A sample-time message points at the block (the builder knows blocks, not their JSON); when
-  // the block's parameters hold the period (or the offset the message is about), at that.
+  // the block's parameters hold the period (or the offset) the message is about, at that.
   std::map<std::string, const BlockSpec*> spec_at;
   for (const auto& bs : spec.blocks) spec_at.emplace(bs.pointer, &bs);
   auto with_lines = [&](std::vector<Diagnostic> list) {
-    for (auto& d : list) {
-      if (d.id.rfind("sample_time.", 0) != 0) continue;
-      const auto it = spec_at.find(d.pointer);
-      if (it == spec_at.end() || !it->second->params.is_object()) continue;
-      const nlohmann::json& params = it->second->params;
-      const std::string& m = d.message;
-      const bool about_offset = m.find(" has offset ") != std::string::npos || m.find("'s offset, ") != std::string::npos;
-      const char* key = about_offset ? "offset" : "period";
-      if (params.contains(key)) d.pointer += std::string("/params/") + key;
-    }
+    for (auto& d : list)
+      if (d.id.rfind("sample_time.", 0) == 0)
+        if (const auto it = spec_at.find(d.pointer); it != spec_at.end() && it->second->params.is_object())
+          if (const char* key = sample_time_subject(*it->second, d.message); key && it->second->params.contains(key))
+            d.pointer += std::string("/params/") + key;
     if (spec.line_of)
       for (auto& d : list)
         if (d.line == 0 && !d.pointer.empty()) d.line = spec.line_of(d.pointer);

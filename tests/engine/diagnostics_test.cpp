@@ -463,6 +463,31 @@ TEST(Diagnostics, FormatEscapesBytesThatAreNotText) {
   EXPECT_EQ(d.format(), "error[json.parse] /a\\x01: bad \\xff byte (line 3)");
 }
 
+// The pointer names the parameter the message is about: another block's offset quoted as the
+// base tick's source does not make a message about this block's period point at its offset,
+// and a tick made by an offset points at that offset.
+TEST(Diagnostics, ASampleTimeErrorPointsAtTheParameterItIsAbout) {
+  const auto first = [](const std::string& a, const std::string& b) {
+    const auto d = rejection(diagram(R"([{"id": "c", "type": "constant"},
+                                         {"id": "a", "type": "zero_order_hold", "params": {)" + a + R"(}},
+                                         {"id": "b", "type": "zero_order_hold", "params": {)" + b + "}}]",
+                                     R"([{"from": "c.y", "to": "a.u"}, {"from": "c.y", "to": "b.u"}])"));
+    return d.empty() ? std::string("accepted") : d[0].id + " " + d[0].pointer;
+  };
+  // b's period is 1e17 ticks of a's offset 1e-12 s: the message is about b's period.
+  EXPECT_EQ(first(R"("period": 1, "offset": 1e-12)", R"("period": 1e5, "offset": 0.5)"),
+            "sample_time.invalid /blocks/2/params/period");
+  // a's offset 1e-300 s makes a tick too fine for b's 0.1 s: the message is about a's offset.
+  EXPECT_EQ(first(R"("period": 1, "offset": 1e-300)", R"("period": 0.1)"), "sample_time.invalid /blocks/1/params/offset");
+  // Incommensurate: the first block whose period is not the smallest value (b's offset) is a
+  // (simulation.md), and its value in the message is its period.
+  EXPECT_EQ(first(R"("period": 0.01)", R"("period": 0.01, "offset": 0.0033333333)"),
+            "sample_time.incommensurate /blocks/1/params/period");
+  // b is the first whose period is not the smallest (a's offset), but the message lists each
+  // value once, 0.02 s as a's period: it says nothing of b's, and the pointer stays at b.
+  EXPECT_EQ(first(R"("period": 0.02, "offset": 0.0033333333)", R"("period": 0.02)"), "sample_time.incommensurate /blocks/2");
+}
+
 // A scope column that would be named "t" (the time column's name) comes from a label given in
 // `labels` (the message points at them) or from a signal's source (it points at the block).
 TEST(Diagnostics, AColumnNamedTPointsAtTheLabelsThatNameIt) {

@@ -400,11 +400,6 @@ TEST_F(Plots, NoPlotsWritesNoScriptAndNoImage) {
   EXPECT_FALSE(fs::exists(out() / "log.gp"));
   EXPECT_FALSE(fs::exists(out() / "log.png"));
   EXPECT_EQ(summary_plots(), nlohmann::json::parse(R"([{"scope": "log", "file": "log.png", "rendered": false, "why": "--no-plots"}])"));
-  // A plot in a folder of its own: no folder is left behind for it.
-  const auto in_folder = diagram(R"([{"file": "plots/sub/log.png"}])");
-  ASSERT_EQ(run_cli("run " + in_folder + out_arg() + " --no-plots", &said), 0) << said;
-  EXPECT_TRUE(fs::exists(out() / "log.csv"));
-  EXPECT_FALSE(fs::exists(out() / "plots")) << "an empty folder for a plot that is not drawn";
 }
 
 TEST_F(Plots, ADiagramWithoutPlotsHasAnEmptyList) {

@@ -310,10 +310,6 @@ nlohmann::json make_plots(const std::vector<PlotJob>& jobs, const fs::path& out,
       why = "--no-plots";
       std::error_code ec;
       fs::remove(out / plot.script(), ec);  // no script either: an earlier run's goes
-      // and the plot's own folders (a file "plots/p.png"), when nothing else is in them
-      for (fs::path dir = (out / plot.file).parent_path(); dir.has_relative_path() && dir != out && dir != dir.parent_path();
-           dir = dir.parent_path())
-        if (!fs::remove(dir, ec)) break;  // not empty (or not there): its parents are not either
     } else if (std::string error = write_atomically(out / plot.script(), gnuplot_script(job, diagram_name)); !error.empty()) {
       why = "cannot write its gnuplot script: " + error;
       warn = true;
