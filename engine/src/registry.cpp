@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 
+#include "json_lines.h"
 #include "suggest.h"
 
 namespace blockflow {
@@ -114,7 +115,7 @@ Params Registry::check_params(const BlockTypeInfo& info, const std::string& bloc
         known += (known.empty() ? "" : ", ") + p.name;
         names.push_back(p.name);
       }
-      diags.add("param.unknown", pointer + "/" + name,
+      diags.add("param.unknown", pointer + "/" + detail::escape_pointer_token(name),  // "a/b" is a~1b
                 who + " has no parameter '" + name + "'" + detail::did_you_mean_aside(name, names) + "; known: " +
                     (known.empty() ? "(none)" : known));
       continue;

@@ -488,6 +488,14 @@ TEST(Diagnostics, ASampleTimeErrorPointsAtTheParameterItIsAbout) {
   EXPECT_EQ(first(R"("period": 0.02, "offset": 0.0033333333)", R"("period": 0.02)"), "sample_time.incommensurate /blocks/2");
 }
 
+// An unknown parameter whose name holds '/' or '~' is named by a valid JSON pointer (RFC 6901:
+// '~' is ~0, '/' is ~1), which finds its line.
+TEST(Diagnostics, AnUnknownParameterWithASlashInItsNameHasAnEscapedPointer) {
+  const std::string d = only(diagram(R"([{"id": "c", "type": "constant", "params": {"va/l~ue": 1}}])", "[]"));
+  EXPECT_EQ(d.rfind("error[param.unknown] /blocks/0/params/va~1l~0ue: block 'c' (constant) has no parameter 'va/l~ue'", 0), 0u) << d;
+  EXPECT_NE(d.find("(line 2)"), std::string::npos) << d;
+}
+
 // A scope column that would be named "t" (the time column's name) comes from a label given in
 // `labels` (the message points at them) or from a signal's source (it points at the block).
 TEST(Diagnostics, AColumnNamedTPointsAtTheLabelsThatNameIt) {
