@@ -209,13 +209,11 @@ class Loader {
       } else {
         for (const auto& [name, value] : p.items()) {
           const std::string ptr = "/parameters/" + escape_pointer_token(name);
-          const std::size_t before = diags_.size();
           if (!is_identifier(name)) add("diagram.parameter", ptr, "parameter names are identifiers (letters, digits, '_'), got \"" + name + "\"");
           if (value.is_null() || value.is_object())
             add("diagram.parameter", ptr, "expected a number, string, boolean or array, got " + type_name(value));
           else if (value.is_string() && is_reference(value.get<std::string>()))
             add("diagram.parameter", ptr, "a diagram parameter cannot refer to another (" + value.get<std::string>() + ")");
-          if (diags_.size() != before) bad_parameters_.insert(name);
         }
         spec.parameters = p;
       }
@@ -297,10 +295,7 @@ class Loader {
             add("diagram.type", ptr + "/params", "expected an object of name: value, got " + type_name(b["params"]));
             ok = false;
           } else {
-            refers_to_bad_parameter_ = false;
             bs.params = resolve(b["params"], ptr + "/params", spec.parameters);
-            // A value from a parameter already reported is not reported again as the block's.
-            if (refers_to_bad_parameter_) ok = false;
           }
         }
         // Every message about the block names it, as the builder's do.
@@ -396,10 +391,6 @@ class Loader {
       if (s.size() > 1 && s[0] == '$' && s[1] == '$') return s.substr(1);
       if (is_reference(s)) {
         const std::string name = s.substr(1);
-        if (bad_parameters_.count(name)) {
-          refers_to_bad_parameter_ = true;
-          return v;
-        }
         if (params.is_object() && params.contains(name)) return literal(params[name]);
         std::vector<std::string> known;
         if (params.is_object())
@@ -576,8 +567,6 @@ class Loader {
   detail::JsonLines lines_;
   Diagnostics diags_;
   std::vector<std::string> overridden_;  // pointers of the values the overrides replaced
-  std::set<std::string> bad_parameters_;  // diagram parameters with an error of their own
-  bool refers_to_bad_parameter_ = false;  // set by resolve()
 };
 
 }  // namespace

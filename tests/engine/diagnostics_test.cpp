@@ -496,14 +496,6 @@ TEST(Diagnostics, AnUnknownParameterWithASlashInItsNameHasAnEscapedPointer) {
   EXPECT_NE(d.find("(line 2)"), std::string::npos) << d;
 }
 
-// A diagram parameter with an error of its own is reported once: a block that uses it is not
-// reported again for the value it did not get (nor are that block's connections).
-TEST(Diagnostics, ABadDiagramParameterIsReportedOnceNotAgainByItsUsers) {
-  EXPECT_EQ(only(diagram(R"([{"id": "c", "type": "constant", "params": {"value": "$b"}}, {"id": "log", "type": "scope"}])",
-                         R"([{"from": "c.y", "to": "log.u1"}])", R"("parameters": {"a": 1, "b": "$a"}, )")),
-            "error[diagram.parameter] /parameters/b: a diagram parameter cannot refer to another ($a) (line 1)");
-}
-
 // A scope column that would be named "t" (the time column's name) comes from a label given in
 // `labels` (the message points at them) or from a signal's source (it points at the block).
 TEST(Diagnostics, AColumnNamedTPointsAtTheLabelsThatNameIt) {
