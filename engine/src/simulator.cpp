@@ -88,10 +88,11 @@ class Simulator::Derivatives final : public OdeSystem {
     xd_ = s_.context_.xd.data();
     work_ = s_.context_.work.data();
   }
-  void derivatives(double t, const Eigen::VectorXd& x, Eigen::VectorXd& xdot) override {
+  using OdeSystem::derivatives;
+  void derivatives(double t, const double* x, double* xdot) override {
     if (single_) {
-      only_.block->derivatives(BlockContext(t, signals_, only_.packed, x.data(), xd_, work_),
-                               Vector(xdot.data() + only_.packed[BlockLayout::kPackedX], only_.packed[BlockLayout::kPackedX + 1]));
+      ctx_ = BlockContext(t, signals_, only_.packed, x, xd_, work_);
+      only_.block->derivatives(ctx_, Vector(xdot + only_.packed[BlockLayout::kPackedX], only_.packed[BlockLayout::kPackedX + 1]));
       return;
     }
     every_block(t, x, xdot);
@@ -99,15 +100,13 @@ class Simulator::Derivatives final : public OdeSystem {
 
  private:
   // The general stage, out of line so that the single block's path above stays short.
-  [[gnu::noinline]] void every_block(double t, const Eigen::VectorXd& x, Eigen::VectorXd& xdot) {
+  [[gnu::noinline]] void every_block(double t, const double* xs, double* xdots) {
     Simulator& s = s_;
     s.in_stage_ = true;  // a failure names the step being integrated, not a major step's time
-    if (!s.stage_calls_.empty()) s.compute_outputs(s.stage_calls_, t, x.data());
+    if (!s.stage_calls_.empty()) s.compute_outputs(s.stage_calls_, t, xs);
     double* const signals = s.context_.signals.data();
     const double* const xd = s.context_.xd.data();
     double* const work = s.context_.work.data();
-    const double* const xs = x.data();
-    double* const xdots = xdot.data();
     s.current_call_ = "derivatives";
     for (const Call& c : s.stateful_calls_) {
       s.current_block_ = c.block;
@@ -124,6 +123,7 @@ class Simulator::Derivatives final : public OdeSystem {
   double* signals_ = nullptr;  // begin_step()'s view of the Context, for the single block's path
   const double* xd_ = nullptr;
   double* work_ = nullptr;
+  BlockContext ctx_{0.0, nullptr, static_cast<const int*>(nullptr), nullptr, nullptr, nullptr};
 };
 
 Simulator::Simulator(const Diagram& diagram, SimulationSettings settings)
@@ -531,51 +531,67 @@ void Simulator::advance_to(double t_stop) {
   }
 }
 
+// The end of the next interval from context_.t: the next discrete hit, the earliest time event
+// of a block, or t_stop, whichever comes first.
+void Simulator::choose_target(double t_stop, double& target, bool& target_is_tick, long long& target_tick,
+                              const Block*& event_block) {
+  target = t_stop;
+  target_is_tick = false;
+  target_tick = 0;
+  event_block = nullptr;
+  if (diagram_.base_period() > 0.0) {
+    if (next_tick_from_ != context_.tick) {
+      next_tick_ = next_event_tick(context_.tick);
+      next_tick_time_ = diagram_.tick_time(next_tick_);
+      next_tick_from_ = context_.tick;
+    }
+    const long long k = next_tick_;
+    if (k < end_tick_) {
+      const double tk = next_tick_time_;
+      if (tk <= target) {
+        target = tk;
+        target_is_tick = true;
+        target_tick = k;
+      }
+    }
+  }
+  if (diagram_.time_event_blocks().empty()) return;
+  current_call_ = "next_time_event";
+  for (int b : diagram_.time_event_blocks()) {
+    current_block_ = &diagram_.block(b);
+    const double te = diagram_.block(b).next_time_event(context_.t);
+    // NaN is a bug in the block (it would be skipped silently); a time not after t means none.
+    if (std::isnan(te)) throw std::runtime_error("it returned NaN (return +infinity when there is no next event)");
+    if (!(te > context_.t)) continue;
+    const double slack = 1e-12 * std::max(1.0, std::fabs(te));
+    if (te < target - slack) {
+      target = te;
+      target_is_tick = false;
+      event_block = &diagram_.block(b);
+    }
+  }
+  current_block_ = nullptr;
+}
+
 void Simulator::advance(double t_stop) {
   initialize();
   t_stop = std::min(t_stop, settings_.t_end);
-  const double base = diagram_.base_period();
   const bool integrate = diagram_.continuous_state_size() > 0 || diagram_.has_continuous_blocks();
+  // The interval's end: the next discrete hit, a block's time event, or t_stop. Chosen when
+  // the last one is reached (or at the start of this call), then kept while the solver's steps
+  // stop short of it: nothing can come before it in between (a hit is counted in ticks, and a
+  // block's next time event after any t inside the interval is the one it gave at its start).
+  double target = t_stop;
+  bool target_is_tick = false;
+  long long target_tick = 0;
+  const Block* event_block = nullptr;  // whose time event is the target, if one is
+  bool short_of_target = false;        // the last step ended before target: aim at it again
   while (context_.t < t_stop) {
     if (stop_requested_.load(std::memory_order_relaxed)) {
       stopped_ = true;
       return;
     }
-    // Next major time: the next discrete hit, a block's time event, or t_stop.
-    double target = t_stop;
-    bool target_is_tick = false;
-    long long target_tick = 0;
-    if (base > 0.0) {
-      if (next_tick_from_ != context_.tick) {
-        next_tick_ = next_event_tick(context_.tick);
-        next_tick_time_ = diagram_.tick_time(next_tick_);
-        next_tick_from_ = context_.tick;
-      }
-      const long long k = next_tick_;
-      if (k < end_tick_) {
-        const double tk = next_tick_time_;
-        if (tk <= target) {
-          target = tk;
-          target_is_tick = true;
-          target_tick = k;
-        }
-      }
-    }
-    current_call_ = "next_time_event";
-    const Block* event_block = nullptr;  // whose time event is the target, if one is
-    for (int b : diagram_.time_event_blocks()) {
-      current_block_ = &diagram_.block(b);
-      const double te = diagram_.block(b).next_time_event(context_.t);
-      // NaN is a bug in the block (it would be skipped silently); a time not after t means none.
-      if (std::isnan(te)) throw std::runtime_error("it returned NaN (return +infinity when there is no next event)");
-      if (!(te > context_.t)) continue;
-      const double slack = 1e-12 * std::max(1.0, std::fabs(te));
-      if (te < target - slack) {
-        target = te;
-        target_is_tick = false;
-        event_block = &diagram_.block(b);
-      }
-    }
+    if (!short_of_target) choose_target(t_stop, target, target_is_tick, target_tick, event_block);
     double reached = target;
     if (integrate) {
       derivatives_->begin_step();
@@ -598,7 +614,8 @@ void Simulator::advance(double t_stop) {
     } else {
       short_steps_ = 0;
     }
-    if (reached >= target) {
+    short_of_target = reached < target;
+    if (!short_of_target) {
       context_.t = target;
       if (target_is_tick) {
         context_.tick = target_tick;

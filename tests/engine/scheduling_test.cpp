@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include <nlohmann/json.hpp>
 
@@ -441,6 +442,54 @@ TEST(Scheduling, FixedStepTimesAreMultiplesOfTheStepOverALongInterval) {
   EXPECT_EQ(t.back(), 100.0);
   // x = e^{-0.1 t}: RK4's global error at h = 1e-3 is far below 1e-12.
   EXPECT_NEAR(sim.context().x[0], std::exp(-10.0), 1e-12);
+}
+
+// A block's next_time_event(t) is asked when an interval starts (t = 0, and each time one ends:
+// at a hit, an event or t_stop), not before each of the solver's steps inside it: the first
+// event after any t in the interval is the one the block gave at its start. Events at 0.35 and
+// 0.7 with 0.1 s solver steps: asked at 0, 0.35 and 0.7 only (it was 11 times, once per step),
+// and the major steps still land exactly on both.
+TEST(Scheduling, TimeEventsAreAskedOncePerInterval) {
+  class Events : public Block {
+   public:
+    explicit Events(int* asked) : asked_(asked) {
+      add_output("y", 1);
+      set_sample_time(SampleTime::fixed_in_minor_step());
+    }
+    void output(const BlockContext& c) const override { c.out_scalar(0) = c.time() >= 0.35 ? 1.0 : 0.0; }
+    double next_time_event(double t) const override {
+      ++*asked_;
+      if (t < 0.35) return 0.35;
+      if (t < 0.7) return 0.7;
+      return std::numeric_limits<double>::infinity();
+    }
+
+   private:
+    int* asked_;
+  };
+  int asked = 0;
+  Eigen::MatrixXd A(1, 1);
+  A << 0.0;
+  Eigen::VectorXd x0(1);
+  x0 << 1.0;
+  DiagramBuilder b;
+  b.add_block("ode", std::make_unique<LinearOde>(A, x0));
+  b.add_block("events", std::make_unique<Events>(&asked));
+  b.add_block("probe", std::make_unique<Probe>(SampleTime::continuous()));
+  b.connect("ode.y", "probe.u");
+  auto d = b.build();
+  Simulator sim(*d, settings(1.0, "rk4", 0.1));
+  MemoryRecorder rec;
+  sim.add_observer(&rec);
+  sim.run();
+  EXPECT_EQ(asked, 3);
+  // [0, 0.35]: 4 steps of 0.0875; [0.35, 0.7]: 4 of 0.0875; [0.7, 1]: 3 of 0.1.
+  EXPECT_EQ(sim.steps(), 11);
+  const auto& t = rec.trace("probe").t;
+  ASSERT_EQ(t.size(), 12u);
+  EXPECT_EQ(t[4], 0.35);
+  EXPECT_EQ(t[8], 0.7);
+  EXPECT_EQ(t[11], 1.0);
 }
 
 }  // namespace

@@ -10,7 +10,8 @@
 //   advance_to(t_stop):                            t_stop <= t_end
 //     while t < t_stop:
 //       t_next = min(next discrete hit, next time event, t_stop)  hits counted in integer ticks
-//         (the solver takes steps of at most max_step to it)
+//         (the solver takes steps of at most max_step to it; t_next, and so each block's
+//         next_time_event, is asked again only once it is reached)
 //       integrate x from t towards t_next with the discrete outputs held
 //         (the solver calls derivatives(): outputs of continuous blocks, then their xdot)
 //       t = time the solver reached (exactly t_next when it lands there)
@@ -91,6 +92,7 @@ class Simulator {
   };
   void major_step();
   void advance(double t_stop);  // advance_to's loop
+  void choose_target(double t_stop, double& target, bool& target_is_tick, long long& target_tick, const Block*& event_block);
   void compute_outputs(const std::vector<Call>& calls, double t, const double* x);
   void output_checked(const Call& c);  // output() at the current time, then the finiteness check
   void record(int recorder);

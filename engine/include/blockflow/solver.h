@@ -13,7 +13,9 @@ namespace blockflow {
 class OdeSystem {
  public:
   virtual ~OdeSystem() = default;
-  virtual void derivatives(double t, const Eigen::VectorXd& x, Eigen::VectorXd& xdot) = 0;
+  // xdot = f(t, x); x and xdot each hold the n values of the state (Solver::resize(n)).
+  virtual void derivatives(double t, const double* x, double* xdot) = 0;
+  void derivatives(double t, const Eigen::VectorXd& x, Eigen::VectorXd& xdot) { derivatives(t, x.data(), xdot.data()); }
 };
 
 class Solver {

@@ -21,13 +21,7 @@ long long steps_left(double span, double inv_max_step) {
 FixedStep::FixedStep(Method method, double max_step)
     : method_(method), inv_max_step_(1.0 / max_step) {}
 
-void FixedStep::resize(int n) {
-  k1_.setZero(n);
-  k2_.setZero(n);
-  k3_.setZero(n);
-  k4_.setZero(n);
-  tmp_.setZero(n);
-}
+void FixedStep::resize(int n) { stages_.setZero(5 * static_cast<Eigen::Index>(n)); }
 
 namespace {
 // One classical Runge-Kutta step, x1 = x0 + h/6 (k1 + 2 k2 + 2 k3 + k4). Plain loops rather than
@@ -36,11 +30,15 @@ namespace {
 // 0: read at run time. Same operations, same order either way. half = h / 2 and sixth = h / 6
 // come from the plan (made once for its steps).
 template <int kSize>
-void rk4(OdeSystem& f, double t, double h, double half, double sixth, Eigen::VectorXd& x, Eigen::VectorXd& k1,
-         Eigen::VectorXd& k2, Eigen::VectorXd& k3, Eigen::VectorXd& k4, Eigen::VectorXd& tmp) {
+void rk4(OdeSystem& f, double t, double h, double half, double sixth, Eigen::VectorXd& x, double* stages) {
   const Eigen::Index size = kSize > 0 ? kSize : x.size();
   double* const xs = x.data();
-  f.derivatives(t, x, k1);
+  double* const k1 = stages;
+  double* const k2 = k1 + size;
+  double* const k3 = k2 + size;
+  double* const k4 = k3 + size;
+  double* const tmp = k4 + size;
+  f.derivatives(t, xs, k1);
   for (Eigen::Index i = 0; i < size; ++i) tmp[i] = xs[i] + half * k1[i];
   f.derivatives(t + half, tmp, k2);
   for (Eigen::Index i = 0; i < size; ++i) tmp[i] = xs[i] + half * k2[i];
@@ -70,16 +68,17 @@ double FixedStep::step(OdeSystem& f, double t, double t_target, Eigen::VectorXd&
   const Eigen::Index size = x.size();
   if (size > 0) {
     if (method_ == Method::Euler) {
-      f.derivatives(t, x, k1_);
       double* const xs = x.data();
-      for (Eigen::Index i = 0; i < size; ++i) xs[i] += h * k1_[i];
+      double* const k1 = stages_.data();
+      f.derivatives(t, xs, k1);
+      for (Eigen::Index i = 0; i < size; ++i) xs[i] += h * k1[i];
     } else {
       switch (size) {
-        case 1: rk4<1>(f, t, h, plan_half_, plan_sixth_, x, k1_, k2_, k3_, k4_, tmp_); break;
-        case 2: rk4<2>(f, t, h, plan_half_, plan_sixth_, x, k1_, k2_, k3_, k4_, tmp_); break;
-        case 3: rk4<3>(f, t, h, plan_half_, plan_sixth_, x, k1_, k2_, k3_, k4_, tmp_); break;
-        case 4: rk4<4>(f, t, h, plan_half_, plan_sixth_, x, k1_, k2_, k3_, k4_, tmp_); break;
-        default: rk4<0>(f, t, h, plan_half_, plan_sixth_, x, k1_, k2_, k3_, k4_, tmp_); break;
+        case 1: rk4<1>(f, t, h, plan_half_, plan_sixth_, x, stages_.data()); break;
+        case 2: rk4<2>(f, t, h, plan_half_, plan_sixth_, x, stages_.data()); break;
+        case 3: rk4<3>(f, t, h, plan_half_, plan_sixth_, x, stages_.data()); break;
+        case 4: rk4<4>(f, t, h, plan_half_, plan_sixth_, x, stages_.data()); break;
+        default: rk4<0>(f, t, h, plan_half_, plan_sixth_, x, stages_.data()); break;
       }
     }
   }

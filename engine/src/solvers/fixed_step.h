@@ -15,7 +15,9 @@ class FixedStep : public Solver {
  private:
   Method method_;
   double inv_max_step_;  // 1 / max_step
-  Eigen::VectorXd k1_, k2_, k3_, k4_, tmp_;
+  // The stages k1 .. k4 and the stage state, n values each, one after the other in one buffer:
+  // a step touches two or three cache lines for a small state instead of five.
+  Eigen::VectorXd stages_;
   // The steps planned towards plan_target_: plan_steps_ of plan_h_ from plan_t0_, plan_left_ of
   // them still to take, the next from plan_next_t_.
   double plan_target_ = 0.0, plan_t0_ = 0.0, plan_next_t_ = 0.0, plan_h_ = 0.0;
