@@ -1,7 +1,8 @@
 #pragma once
 // Integrators of xdot = f(t, x) over the flat continuous state. A solver knows nothing of
 // blocks: the Simulator hands it an OdeSystem that evaluates the diagram's derivatives with the
-// discrete outputs held.
+// discrete outputs held. Internal to the engine: a diagram names its solver
+// (simulation.solver), solvers are not plugged in, and OdeSystem is not part of the plugin API.
 #include <Eigen/Dense>
 #include <memory>
 #include <string>
