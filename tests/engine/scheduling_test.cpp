@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <limits>
 
 #include <nlohmann/json.hpp>
@@ -29,6 +30,21 @@ std::unique_ptr<Diagram> clock_into_probe(double period) {
   b.add_block("clock", std::make_unique<Time>(SampleTime::discrete(period)));
   b.add_block("probe", std::make_unique<Probe>(SampleTime::discrete(period)));
   b.connect("clock.y", "probe.u");
+  return b.build();
+}
+
+// x' = a x from x(0) = 1, recorded at every major step by a continuous probe; `more` adds
+// other blocks beside them.
+std::unique_ptr<Diagram> ode_into_probe(double a, const std::function<void(DiagramBuilder&)>& more = {}) {
+  Eigen::MatrixXd A(1, 1);
+  A << a;
+  Eigen::VectorXd x0(1);
+  x0 << 1.0;
+  DiagramBuilder b;
+  b.add_block("ode", std::make_unique<LinearOde>(A, x0));
+  b.add_block("probe", std::make_unique<Probe>(SampleTime::continuous()));
+  b.connect("ode.y", "probe.u");
+  if (more) more(b);
   return b.build();
 }
 
@@ -371,16 +387,7 @@ TEST(Scheduling, AnInputThatFeedsNoOutputBreaksTheLoop) {
 // A continuous probe records every major step, t = 0 and t_end included; fixed-step solvers
 // take equal steps no longer than max_step between hits.
 TEST(Scheduling, FixedStepSubdividesEquallyBetweenHits) {
-  Eigen::MatrixXd A(1, 1);
-  A << 0.0;
-  Eigen::VectorXd x0(1);
-  x0 << 1.0;
-  DiagramBuilder b;
-  b.add_block("ode", std::make_unique<LinearOde>(A, x0));
-  b.add_block("probe", std::make_unique<Probe>(SampleTime::continuous()));
-  b.add_block("tick", std::make_unique<Counter>(SampleTime::discrete(0.1)));
-  b.connect("ode.y", "probe.u");
-  auto d = b.build();
+  auto d = ode_into_probe(0.0, [](DiagramBuilder& b) { b.add_block("tick", std::make_unique<Counter>(SampleTime::discrete(0.1))); });
   Simulator sim(*d, settings(0.25, "rk4", 0.04));
   MemoryRecorder rec;
   sim.add_observer(&rec);
@@ -421,15 +428,7 @@ TEST(Scheduling, AdvanceInTwoPartsMatchesOneRun) {
 // steps of h = t_end / n, step k ending at exactly k h, not at a sum of k steps that drifts
 // (over 100 000 steps the sum is off by ~1e-9 and takes a step more or less).
 TEST(Scheduling, FixedStepTimesAreMultiplesOfTheStepOverALongInterval) {
-  Eigen::MatrixXd A(1, 1);
-  A << -0.1;
-  Eigen::VectorXd x0(1);
-  x0 << 1.0;
-  DiagramBuilder b;
-  b.add_block("ode", std::make_unique<LinearOde>(A, x0));
-  b.add_block("probe", std::make_unique<Probe>(SampleTime::continuous()));
-  b.connect("ode.y", "probe.u");
-  auto d = b.build();
+  auto d = ode_into_probe(-0.1);
   Simulator sim(*d, settings(100.0, "rk4", 0.001));
   MemoryRecorder rec;
   sim.add_observer(&rec);
@@ -468,16 +467,7 @@ TEST(Scheduling, TimeEventsAreAskedOncePerInterval) {
     int* asked_;
   };
   int asked = 0;
-  Eigen::MatrixXd A(1, 1);
-  A << 0.0;
-  Eigen::VectorXd x0(1);
-  x0 << 1.0;
-  DiagramBuilder b;
-  b.add_block("ode", std::make_unique<LinearOde>(A, x0));
-  b.add_block("events", std::make_unique<Events>(&asked));
-  b.add_block("probe", std::make_unique<Probe>(SampleTime::continuous()));
-  b.connect("ode.y", "probe.u");
-  auto d = b.build();
+  auto d = ode_into_probe(0.0, [&](DiagramBuilder& b) { b.add_block("events", std::make_unique<Events>(&asked)); });
   Simulator sim(*d, settings(1.0, "rk4", 0.1));
   MemoryRecorder rec;
   sim.add_observer(&rec);
