@@ -40,6 +40,11 @@ if [ $# -lt 1 ] || [ $# -gt 2 ]; then sed -n '2,20p' "$0" >&2; exit 2; fi
 if ! [[ "$rounds" =~ ^[1-9][0-9]*$ ]]; then blockflow_say "-r takes a whole number >= 1, got '$rounds'"; exit 2; fi
 old_rev=$1
 new_rev=${2:-.}
+for rev in "$old_rev" "$new_rev"; do
+  if [ "$rev" != "." ] && ! git -C "$root" rev-parse --verify --quiet "$rev^{commit}" >/dev/null; then
+    blockflow_say "'$rev' is not a revision of this repository"; exit 2
+  fi
+done
 ensure_packages
 mkdir -p "$work"
 work="$(cd "$work" && pwd)"
@@ -55,9 +60,6 @@ export_source() {
       while IFS= read -r -d '' f; do [ -e "$f" ] && printf '%s\0' "$f"; done |
       tar --null -T - -cf - | tar -xf - -C "$dest.new")
   else
-    if ! git -C "$root" rev-parse --verify --quiet "$rev^{commit}" >/dev/null; then
-      blockflow_say "'$rev' is not a revision of this repository"; exit 2
-    fi
     git -C "$root" archive "$rev" | tar -x -C "$dest.new"
   fi
   # Keep the old copy (and so the builds' timestamps) when nothing changed.
@@ -118,6 +120,7 @@ for r in $(seq 1 "$rounds"); do
     done
   done
 done
+if [ ! -s "$results" ]; then blockflow_say "no benchmark matched the filter '$filter'"; exit 2; fi
 # The table: one line per benchmark, layout and round; then the medians over layouts and rounds.
 awk -v old="$old_rev" -v new="$new_rev" -v layouts="default|-falign-functions=32|-falign-functions=64|-falign-loops=64" '
   BEGIN { split(layouts, L, "|") }
