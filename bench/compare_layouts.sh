@@ -9,7 +9,8 @@
 # folders of one name length, so the same bytes), the eight alternately, ROUNDS times (default
 # 2), 3 repetitions each; prints every median and, per version, the median over layouts and
 # rounds. A change to the engine is worth keeping when NEW is faster in that median and slower
-# in no layout.
+# in no layout in every round; differences of 2 or 3 % in the median are within what two
+# builds of the same code show (docs/performance.md).
 #
 #   OLD, NEW   git revisions (commit, branch, tag) of this repository; NEW may be "." for the
 #              working tree as it is, the default.
