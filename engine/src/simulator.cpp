@@ -123,6 +123,7 @@ class Simulator::Derivatives final : public OdeSystem {
   double* signals_ = nullptr;  // begin_step()'s view of the Context, for the single block's path
   const double* xd_ = nullptr;
   double* work_ = nullptr;
+  // The single block's context, written here at each stage rather than made on the stack.
   BlockContext ctx_{0.0, nullptr, static_cast<const int*>(nullptr), nullptr, nullptr, nullptr};
 };
 
