@@ -534,12 +534,8 @@ void Simulator::advance_to(double t_stop) {
 
 // The end of the next interval from context_.t: the next discrete hit, the earliest time event
 // of a block, or t_stop, whichever comes first.
-void Simulator::choose_target(double t_stop, double& target, bool& target_is_tick, long long& target_tick,
-                              const Block*& event_block) {
-  target = t_stop;
-  target_is_tick = false;
-  target_tick = 0;
-  event_block = nullptr;
+Simulator::Target Simulator::choose_target(double t_stop) {
+  Target target{t_stop};
   if (diagram_.base_period() > 0.0) {
     if (next_tick_from_ != context_.tick) {
       next_tick_ = next_event_tick(context_.tick);
@@ -549,14 +545,10 @@ void Simulator::choose_target(double t_stop, double& target, bool& target_is_tic
     const long long k = next_tick_;
     if (k < end_tick_) {
       const double tk = next_tick_time_;
-      if (tk <= target) {
-        target = tk;
-        target_is_tick = true;
-        target_tick = k;
-      }
+      if (tk <= target.t) target = {tk, true, k};
     }
   }
-  if (diagram_.time_event_blocks().empty()) return;
+  if (diagram_.time_event_blocks().empty()) return target;
   current_call_ = "next_time_event";
   for (int b : diagram_.time_event_blocks()) {
     current_block_ = &diagram_.block(b);
@@ -565,13 +557,10 @@ void Simulator::choose_target(double t_stop, double& target, bool& target_is_tic
     if (std::isnan(te)) throw std::runtime_error("it returned NaN (return +infinity when there is no next event)");
     if (!(te > context_.t)) continue;
     const double slack = 1e-12 * std::max(1.0, std::fabs(te));
-    if (te < target - slack) {
-      target = te;
-      target_is_tick = false;
-      event_block = &diagram_.block(b);
-    }
+    if (te < target.t - slack) target = {te, false, 0, &diagram_.block(b)};
   }
   current_block_ = nullptr;
+  return target;
 }
 
 void Simulator::advance(double t_stop) {
@@ -582,21 +571,18 @@ void Simulator::advance(double t_stop) {
   // the last one is reached (or at the start of this call), then kept while the solver's steps
   // stop short of it: nothing can come before it in between (a hit is counted in ticks, and a
   // block's next time event after any t inside the interval is the one it gave at its start).
-  double target = t_stop;
-  bool target_is_tick = false;
-  long long target_tick = 0;
-  const Block* event_block = nullptr;  // whose time event is the target, if one is
-  bool short_of_target = false;        // the last step ended before target: aim at it again
+  Target target{t_stop};
+  bool short_of_target = false;  // the last step ended before target: aim at it again
   while (context_.t < t_stop) {
     if (stop_requested_.load(std::memory_order_relaxed)) {
       stopped_ = true;
       return;
     }
-    if (!short_of_target) choose_target(t_stop, target, target_is_tick, target_tick, event_block);
-    double reached = target;
+    if (!short_of_target) target = choose_target(t_stop);
+    double reached = target.t;
     if (integrate) {
       derivatives_->begin_step();
-      reached = solver_->step(*derivatives_, context_.t, target, context_.x);
+      reached = solver_->step(*derivatives_, context_.t, target.t, context_.x);
     }
     current_block_ = nullptr;
     ++steps_;
@@ -604,22 +590,22 @@ void Simulator::advance(double t_stop) {
     // block whose events creep (t plus an ulp, plus 1e-13 s) would make it crawl for ever. A few
     // such steps happen (an event a rounding away from a hit); thousands in a row do not. (Steps
     // to an advance_to's own t_stop are the caller's choice and not counted.)
-    if (event_block && reached - context_.t < short_step_) {
+    if (target.event_block && reached - context_.t < short_step_) {
       if (++short_steps_ > 1000)
         throw RunError("run.stalled", "the run stalls at t = " + time_text(context_.t) +
                                           " s: 1000 major steps in a row to time events were each shorter than " +
                                           time_text(short_step_) + " s (min_step, or a quarter of max_step when less); block '" +
-                                          event_block->id() + "' (" + event_block->type() +
+                                          target.event_block->id() + "' (" + target.event_block->type() +
                                           ")'s next_time_event() set the last of them; the run stops here (outputs up to "
                                           "the previous step are kept)");
     } else {
       short_steps_ = 0;
     }
-    short_of_target = reached < target;
+    short_of_target = reached < target.t;
     if (!short_of_target) {
-      context_.t = target;
-      if (target_is_tick) {
-        context_.tick = target_tick;
+      context_.t = target.t;
+      if (target.is_tick) {
+        context_.tick = target.tick;
         context_.at_tick = true;
       } else {
         context_.at_tick = false;

@@ -92,7 +92,14 @@ class Simulator {
   };
   void major_step();
   void advance(double t_stop);  // advance_to's loop
-  void choose_target(double t_stop, double& target, bool& target_is_tick, long long& target_tick, const Block*& event_block);
+  // The end of an interval: a discrete hit (tick), a block's time event, or t_stop.
+  struct Target {
+    double t;
+    bool is_tick = false;
+    long long tick = 0;
+    const Block* event_block = nullptr;  // whose time event it is, if it is one
+  };
+  Target choose_target(double t_stop);
   void compute_outputs(const std::vector<Call>& calls, double t, const double* x);
   void output_checked(const Call& c);  // output() at the current time, then the finiteness check
   void record(int recorder);
