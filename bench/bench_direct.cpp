@@ -28,6 +28,7 @@ const LoadedDiagram& fig1_one_rk4_step() {
 }
 
 void direct_engine(benchmark::State& state) { run_engine_iterations(state, fig1(), DirectSettings{}.steps()); }
+void direct_compiled(benchmark::State& state) { run_engine_iterations(state, fig1(), DirectSettings{}.steps(), true); }
 void direct_engine_one_rk4_step(benchmark::State& state) {
   run_engine_iterations(state, fig1_one_rk4_step(), DirectSettings{}.steps());
 }
@@ -47,6 +48,7 @@ void direct_baseline(benchmark::State& state, bool active_pair_only, int nsub) {
 }
 
 BENCHMARK(direct_engine)->Name("direct/engine")->Unit(benchmark::kMillisecond);
+BENCHMARK(direct_compiled)->Name("direct/engine_compiled")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(direct_baseline, both_pairs, false, 10)->Name("direct/baseline")->Unit(benchmark::kMillisecond);
 // Not in the ratio: the shortcut that evaluates only the controller pair whose crisp weight is 1.
 BENCHMARK_CAPTURE(direct_baseline, active_pair_only, true, 10)

@@ -8,11 +8,17 @@
 
 namespace blockflow::bench {
 
-inline void run_engine_iterations(benchmark::State& state, const LoadedDiagram& d, long long rows) {
+// compiled: the run in compiled mode (docs/compiled.md). Its code is compiled once, before the
+// iterations (the process keeps what it compiled); each iteration's Simulator still generates
+// the source and finds it compiled.
+inline void run_engine_iterations(benchmark::State& state, const LoadedDiagram& d, long long rows, bool compiled = false) {
   long long steps = 0;
   BufferObserver recorded(rows);
+  SimulationSettings settings = d.spec.simulation;
+  settings.compiled = compiled;
+  if (compiled) Simulator warm(*d.diagram, settings);
   for (auto _ : state) {
-    Simulator sim(*d.diagram, d.spec.simulation);
+    Simulator sim(*d.diagram, settings);
     sim.add_observer(&recorded);
     sim.run();
     benchmark::DoNotOptimize(recorded.rows(0).data());

@@ -1,5 +1,6 @@
 // blockflow_bench: Google Benchmark's main, plus a summary computed from the medians of this
-// very run: engine / baseline ratios for every "<name>/engine" with a "<name>/baseline" (the
+// very run: engine / baseline ratios for every "<name>/engine" with a "<name>/baseline" (and
+// "<name>/engine_compiled", compiled mode, against the same baseline) (the
 // targets are for open_loop and direct; the others explain those), the gain chain's cost per
 // block and step, and the parse + build time, each against its target
 // (docs/performance.md). Every Google Benchmark flag works as usual; tools/bench passes
@@ -78,10 +79,19 @@ void print_summary(std::FILE* out, const std::map<std::string, Median>& m) {
     std::fprintf(out, "| %s | %s | %s | %.3f | %.3g |\n", base.c_str(), seconds(engine.cpu_s).c_str(),
                 seconds(b->second.cpu_s).c_str(), ratio, steps > 0 ? steps / engine.cpu_s : 0.0);
     if (base != "open_loop" && base != "direct") continue;  // the two cases; the rest explain them
-    char line[160];
+    char line[200];
     std::snprintf(line, sizeof line, "%s engine / baseline = %.3f (target <= 1.3, aim 1.1): %s", base.c_str(), ratio,
                   verdict(ratio <= 1.3));
     targets.push_back(line);
+    // The same diagram in compiled mode (docs/compiled.md), against the same baseline.
+    if (auto c = m.find(base + "/engine_compiled"); c != m.end()) {
+      const double r = c->second.cpu_s / b->second.cpu_s;
+      std::fprintf(out, "| %s, compiled mode | %s | %s | %.3f | %.3g |\n", base.c_str(), seconds(c->second.cpu_s).c_str(),
+                   seconds(b->second.cpu_s).c_str(), r, steps > 0 ? steps / c->second.cpu_s : 0.0);
+      std::snprintf(line, sizeof line, "%s compiled mode / baseline = %.3f (target <= 1.3, aim 1.1): %s", base.c_str(), r,
+                    verdict(r <= 1.3));
+      targets.push_back(line);
+    }
   }
   std::vector<std::pair<int, double>> per_block;  // N, seconds per block and step
   for (const auto& [name, x] : m) {

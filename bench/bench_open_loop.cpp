@@ -19,6 +19,9 @@ const LoadedDiagram& open_loop() {
 }
 
 void open_loop_engine(benchmark::State& state) { run_engine_iterations(state, open_loop(), OpenLoopSettings{}.periods()); }
+void open_loop_compiled(benchmark::State& state) {
+  run_engine_iterations(state, open_loop(), OpenLoopSettings{}.periods(), true);
+}
 
 void open_loop_baseline(benchmark::State& state, void (*run)(const OpenLoopSettings&, double*)) {
   const OpenLoopSettings s;
@@ -31,6 +34,7 @@ void open_loop_baseline(benchmark::State& state, void (*run)(const OpenLoopSetti
 }
 
 BENCHMARK(open_loop_engine)->Name("open_loop/engine")->Unit(benchmark::kMillisecond);
+BENCHMARK(open_loop_compiled)->Name("open_loop/engine_compiled")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(open_loop_baseline, eigen, &run_open_loop_baseline)->Name("open_loop/baseline")->Unit(benchmark::kMillisecond);
 // Not in the ratio the issue sets (its baseline is written with Eigen's fixed-size types): the
 // same loop with the state in scalars, which GCC compiles better (docs/performance.md).

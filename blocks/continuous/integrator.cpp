@@ -3,6 +3,7 @@
 #include <utility>
 
 #include "block_util.h"
+#include "blockflow/codegen.h"
 #include "builtin_blocks.h"
 
 namespace blockflow::blocks {
@@ -27,6 +28,18 @@ void Integrator::initialize(Vector x0, Vector /*xd0*/) const { fill_initial(x0, 
 void Integrator::output(const BlockContext& ctx) const { ctx.out(0) = ctx.x(); }
 
 void Integrator::derivatives(const BlockContext& ctx, Vector xdot) const { xdot = ctx.in(0); }
+
+bool Integrator::emit_code(CodePhase phase, CodeWriter& w) const {
+  if (phase == CodePhase::Output) {
+    for (int i = 0, n = w.out_width(0); i < n; ++i) w.line(w.out(0, i) + " = " + w.x(i) + ";");
+    return true;
+  }
+  if (phase == CodePhase::Derivatives) {
+    for (int i = 0, n = w.in_width(0); i < n; ++i) w.line(w.xdot(i) + " = " + w.in(0, i) + ";");
+    return true;
+  }
+  return false;
+}
 
 void register_integrator(Registry& registry) {
   BlockTypeInfo info;

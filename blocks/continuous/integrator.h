@@ -22,6 +22,7 @@ class Integrator final : public Block {
   void initialize(Vector x0, Vector xd0) const override;
   void output(const BlockContext& ctx) const override;
   void derivatives(const BlockContext& ctx, Vector xdot) const override;
+  bool emit_code(CodePhase phase, CodeWriter& w) const override;
   // Sizes y and the state from u when `initial` did not.
   void resolve_widths(std::span<const int> input_widths) override;
 

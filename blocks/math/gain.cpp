@@ -2,6 +2,7 @@
 
 #include <utility>
 
+#include "blockflow/codegen.h"
 #include "builtin_blocks.h"
 
 namespace blockflow::blocks {
@@ -20,6 +21,12 @@ void Gain::output(const BlockContext& ctx) const {
     return;
   }
   for (int i = 0; i < n; ++i) y[i] = k_ * u[i];
+}
+
+bool Gain::emit_code(CodePhase phase, CodeWriter& w) const {
+  if (phase != CodePhase::Output) return false;
+  for (int i = 0, n = w.out_width(0); i < n; ++i) w.line(w.out(0, i) + " = " + CodeWriter::number(k_) + " * " + w.in(0, i) + ";");
+  return true;
 }
 
 MatrixGain::MatrixGain(Eigen::MatrixXd k) : k_(std::move(k)) {

@@ -20,6 +20,7 @@ class Gain final : public Block {
  public:
   explicit Gain(double k);
   void output(const BlockContext& ctx) const override;
+  bool emit_code(CodePhase phase, CodeWriter& w) const override;
 
  private:
   double k_;

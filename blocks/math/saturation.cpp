@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "block_util.h"
+#include "blockflow/codegen.h"
 #include "builtin_blocks.h"
 
 namespace blockflow::blocks {
@@ -23,6 +24,15 @@ void Saturation::output(const BlockContext& ctx) const {
   const double* const u = ctx.in(0).data();
   double* const y = ctx.out(0).data();
   for (int i = 0, n = ctx.out_width(0); i < n; ++i) y[i] = std::min(std::max(u[i], lower_), upper_);
+}
+
+bool Saturation::emit_code(CodePhase phase, CodeWriter& w) const {
+  if (phase != CodePhase::Output) return false;
+  w.prelude("<algorithm>", "#include <algorithm>");
+  for (int i = 0, n = w.out_width(0); i < n; ++i)
+    w.line(w.out(0, i) + " = std::min(std::max(" + w.in(0, i) + ", " + CodeWriter::number(lower_) + "), " +
+           CodeWriter::number(upper_) + ");");
+  return true;
 }
 
 void register_saturation(Registry& registry) {

@@ -12,6 +12,7 @@ class Saturation final : public Block {
  public:
   explicit Saturation(const Params& params);
   void output(const BlockContext& ctx) const override;
+  bool emit_code(CodePhase phase, CodeWriter& w) const override;
 
  private:
   double lower_, upper_;

@@ -4,6 +4,7 @@
 #include <string>
 #include <utility>
 
+#include "blockflow/codegen.h"
 #include "builtin_blocks.h"
 
 namespace blockflow::blocks {
@@ -68,6 +69,30 @@ void Sum::output(const BlockContext& ctx) const {
       for (int j = 0; j < n; ++j) y[j] += s * u[j * step];
     }
   }
+}
+
+// Compiled mode: the same additions in the same order as output(), each from 0.0 + the first
+// term (so that a sum of -0.0 terms is +0.0, as there).
+bool Sum::emit_code(CodePhase phase, CodeWriter& w) const {
+  if (phase != CodePhase::Output) return false;
+  const int n = w.out_width(0);
+  const int inputs = static_cast<int>(signs_.size());
+  const auto term = [&](int i, int j) { return "(" + CodeWriter::number(signs_[i]) + " * " + w.in(i, j) + ")"; };
+  if (inputs == 1) {
+    std::string acc = "0.0 + " + term(0, 0);
+    for (int j = 1, width = w.in_width(0); j < width; ++j) acc = "(" + acc + ") + " + term(0, j);
+    w.line(w.out(0) + " = " + acc + ";");
+    return true;
+  }
+  for (int j = 0; j < n; ++j) {
+    std::string acc;
+    for (int i = 0; i < inputs; ++i) {
+      const int e = w.in_width(i) == n ? j : 0;  // width 1, expanded
+      acc = i == 0 ? "0.0 + " + term(i, e) : "(" + acc + ") + " + term(i, e);
+    }
+    w.line(w.out(0, j) + " = " + acc + ";");
+  }
+  return true;
 }
 
 void register_sum(Registry& registry) {

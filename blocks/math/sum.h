@@ -17,6 +17,7 @@ class Sum final : public Block {
  public:
   explicit Sum(const BlockConfig& config);
   void output(const BlockContext& ctx) const override;
+  bool emit_code(CodePhase phase, CodeWriter& w) const override;
   // Like the default, but a width-1 input is expanded to the common width.
   void resolve_widths(std::span<const int> input_widths) override;
 

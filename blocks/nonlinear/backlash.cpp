@@ -3,7 +3,10 @@
 #include <utility>
 
 #include "block_util.h"
+#include "blockflow/codegen.h"
 #include "builtin_blocks.h"
+#include "kernel_texts.h"
+#include "kernels/backlash_kernel.h"
 
 namespace blockflow::blocks {
 
@@ -22,31 +25,34 @@ void Backlash::initialize(Vector, Vector xd0) const {
   xd0[1] = 0.0;
 }
 
-Backlash::Play Backlash::play(double u, double y_prev, double mode_prev) const {
-  const double up = m_ * (u - CR_);
-  const double dn = m_ * (u - CL_);
-  if (up > y_prev) return {up, 1.0};   // eq. (17)
-  if (dn < y_prev) return {dn, -1.0};  // eq. (18)
-  // Not moved, but still on the edge it was engaged on: still engaged. Without this tie rule
-  // every solver step's first stage, which sees u exactly where the step began, would read the
-  // gear as disengaged, and a motor fed `mode` would feel its load for only part of each step.
-  if (mode_prev > 0.0 && up == y_prev) return {y_prev, 1.0};
-  if (mode_prev < 0.0 && dn == y_prev) return {y_prev, -1.0};
-  return {y_prev, 0.0};
-}
-
 void Backlash::output(const BlockContext& ctx) const {
   const ConstVector memory = ctx.xd();
-  const Play p = play(ctx.in_scalar(0), memory[0], memory[1]);
+  const kernels::BacklashPlay p = kernels::backlash_play(m_, CR_, CL_, ctx.in_scalar(0), memory[0], memory[1]);
   ctx.out_scalar(0) = p.y;
   ctx.out_scalar(1) = p.mode;
 }
 
-// The memory takes the output just computed at this major step: play(u, y_prev) again would
-// give the same numbers (block.h: update() follows output() at the same step).
 void Backlash::update(const BlockContext& ctx, Vector xd) const {
   xd[0] = ctx.out_scalar(0);
   xd[1] = ctx.out_scalar(1);
+}
+
+// Compiled mode: the same kernel, with the constants written in.
+bool Backlash::emit_code(CodePhase phase, CodeWriter& w) const {
+  if (phase == CodePhase::Output) {
+    w.prelude("kernels/backlash_kernel.h", kernel_text::backlash_kernel);
+    w.line("{");
+    w.line("  const blockflow::kernels::BacklashPlay p = blockflow::kernels::backlash_play(" + CodeWriter::number(m_) + ", " +
+           CodeWriter::number(CR_) + ", " + CodeWriter::number(CL_) + ", " + w.in(0) + ", " + w.xd(0) + ", " + w.xd(1) + ");");
+    w.line("  " + w.out(0) + " = p.y; " + w.out(1) + " = p.mode;");
+    w.line("}");
+    return true;
+  }
+  if (phase == CodePhase::Update) {
+    w.line(w.xd(0) + " = " + w.out(0) + "; " + w.xd(1) + " = " + w.out(1) + ";");
+    return true;
+  }
+  return false;
 }
 
 void register_backlash(Registry& registry) {

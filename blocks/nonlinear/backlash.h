@@ -37,12 +37,9 @@ class Backlash final : public Block {
   void initialize(Vector x0, Vector xd0) const override;
   void output(const BlockContext& ctx) const override;
   void update(const BlockContext& ctx, Vector xd) const override;
+  bool emit_code(CodePhase phase, CodeWriter& w) const override;
 
  private:
-  struct Play {
-    double y, mode;
-  };
-  Play play(double u, double y_prev, double mode_prev) const;
   double m_, CR_, CL_, initial_;
 };
 

@@ -6,28 +6,23 @@
 #include <string>
 #include <utility>
 
+#include "blockflow/codegen.h"
 #include "builtin_blocks.h"
+#include "kernel_texts.h"
 
 namespace blockflow::blocks {
 
 DcMotor::DcMotor(const Params& p)
-    : La_(p.number("La")),
-      Ra_(p.number("Ra")),
-      Kb_(p.number("Kb")),
-      Ki_(p.has("Ki") ? p.number("Ki") : p.number("Kb")),
-      Jm_(p.number("Jm")),
-      Bm_(p.number("Bm")),
-      lambda_(p.number("gear_ratio")),
-      JL_(p.number("JL")),
-      TL_(p.number("TL")),
-      coupled_(JL_ != 0.0 || TL_ != 0.0) {
+    : p_{p.number("La"), p.number("Ra"), p.number("Kb"), p.has("Ki") ? p.number("Ki") : p.number("Kb"), p.number("Jm"),
+         p.number("Bm"), p.number("gear_ratio"), p.number("JL"), p.number("TL"), false} {
+  p_.coupled = p_.JL != 0.0 || p_.TL != 0.0;
   const Eigen::VectorXd x0 = p.vector("initial");
   if (x0.size() != 1 && x0.size() != 3)
     throw ParamError("initial", "expected [current, omega, theta] (3 numbers) or one number for all three, got " +
                                     std::to_string(x0.size()) + " numbers");
   initial_ = x0.size() == 1 ? Eigen::Vector3d::Constant(x0[0]) : Eigen::Vector3d(x0);
   add_input("voltage", 1);
-  if (coupled_) add_input("engagement", 1);
+  if (p_.coupled) add_input("engagement", 1);
   add_output("theta", 1);
   add_output("omega", 1);
   add_output("current", 1);
@@ -47,23 +42,33 @@ void DcMotor::output(const BlockContext& ctx) const {
 
 void DcMotor::derivatives(const BlockContext& ctx, Vector xdot) const {
   const ConstVector x = ctx.x();
-  const double ia = x[0], omega = x[1];
-  const double ea = ctx.in_scalar(0);
-  double J = Jm_, load = 0.0;
-  if (coupled_) {
-    const double s = ctx.in_scalar(1);
-    if (s != 0.0 && s != 1.0 && s != -1.0) {  // a miswired signal, which would scale J_eq and the load
-      char text[32];
-      std::snprintf(text, sizeof text, "%.17g", s);
-      throw std::runtime_error(std::string("its engagement input is ") + text +
-                               "; expected -1, 0 or +1 (a backlash block's mode output)");
-    }
-    J += lambda_ * lambda_ * JL_ * std::fabs(s);
-    load = lambda_ * lambda_ * TL_ * s;
+  const double s = p_.coupled ? ctx.in_scalar(1) : 0.0;
+  if (!kernels::dc_motor_derivatives(p_, x[0], x[1], ctx.in_scalar(0), s, xdot.data())) {
+    // a miswired signal, which would scale J_eq and the load
+    char text[32];
+    std::snprintf(text, sizeof text, "%.17g", s);
+    throw std::runtime_error(std::string("its engagement input is ") + text +
+                             "; expected -1, 0 or +1 (a backlash block's mode output)");
   }
-  xdot[0] = (ea - Ra_ * ia - Kb_ * omega) / La_;      // eq. (15)
-  xdot[1] = (Ki_ * ia - Bm_ * omega - load) / J;      // eq. (16)
-  xdot[2] = omega;
+}
+
+// Compiled mode: the same kernel, with the constants written in.
+bool DcMotor::emit_code(CodePhase phase, CodeWriter& w) const {
+  if (phase == CodePhase::Output) {
+    w.line(w.out(0) + " = " + w.x(2) + "; " + w.out(1) + " = " + w.x(1) + "; " + w.out(2) + " = " + w.x(0) + ";");
+    return true;
+  }
+  if (phase != CodePhase::Derivatives) return false;
+  w.prelude("kernels/dc_motor_kernel.h", kernel_text::dc_motor_kernel);
+  const auto n = [](double v) { return CodeWriter::number(v); };
+  w.line("{");
+  w.line("  static constexpr blockflow::kernels::DcMotorParams p{" + n(p_.La) + ", " + n(p_.Ra) + ", " + n(p_.Kb) + ", " +
+         n(p_.Ki) + ", " + n(p_.Jm) + ", " + n(p_.Bm) + ", " + n(p_.lambda) + ", " + n(p_.JL) + ", " + n(p_.TL) + ", " +
+         (p_.coupled ? "true" : "false") + "};");
+  w.line("  if (!blockflow::kernels::dc_motor_derivatives(p, " + w.x(0) + ", " + w.x(1) + ", " + w.in(0) + ", " +
+         (p_.coupled ? w.in(1) : std::string("0.0")) + ", &" + w.xdot(0) + ")) " + w.fallback());
+  w.line("}");
+  return true;
 }
 
 void register_dc_motor(Registry& registry) {

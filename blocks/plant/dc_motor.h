@@ -23,6 +23,7 @@
 // the output angle; the engagement input then does not exist.
 #include "blockflow/block.h"
 #include "blockflow/params.h"
+#include "kernels/dc_motor_kernel.h"
 
 namespace blockflow::blocks {
 
@@ -32,11 +33,11 @@ class DcMotor final : public Block {
   void initialize(Vector x0, Vector xd0) const override;
   void output(const BlockContext& ctx) const override;
   void derivatives(const BlockContext& ctx, Vector xdot) const override;
+  bool emit_code(CodePhase phase, CodeWriter& w) const override;
 
  private:
-  double La_, Ra_, Kb_, Ki_, Jm_, Bm_, lambda_, JL_, TL_;
-  Eigen::Vector3d initial_;  // [i_a, omega_m, theta_m] at t = 0
-  bool coupled_;  // JL or TL in use: the engagement input exists
+  kernels::DcMotorParams p_;  // the equations' constants (kernels/dc_motor_kernel.h)
+  Eigen::Vector3d initial_;   // [i_a, omega_m, theta_m] at t = 0
 };
 
 }  // namespace blockflow::blocks

@@ -1,4 +1,5 @@
 #include "blockflow/block.h"
+#include "blockflow/codegen.h"
 
 #include <algorithm>
 #include <cstdint>
@@ -172,6 +173,7 @@ void Block::derivatives(const BlockContext&, Vector xdot) const { xdot.setZero()
 void Block::update(const BlockContext&, Vector) const {}
 
 void Block::report_metrics(const BlockContext&, std::vector<Metric>&) const {}
+bool Block::emit_code(CodePhase, CodeWriter&) const { return false; }
 
 void Block::initial_outputs(const BlockContext&) const {}
 

@@ -420,7 +420,7 @@ class Loader {
       add("diagram.type", "/simulation", "expected an object with \"t_end\", \"solver\", ..., got " + type_name(sim_raw));
       return;
     }
-    check_keys(sim_raw, "/simulation", {"t_end", "solver", "max_step", "rtol", "atol", "min_step", "initial_step"},
+    check_keys(sim_raw, "/simulation", {"t_end", "solver", "max_step", "rtol", "atol", "min_step", "initial_step", "compiled"},
                "\"simulation\"");
     const json sim = resolve(sim_raw, "/simulation", spec.parameters);
     SimulationSettings& s = spec.simulation;
@@ -469,6 +469,12 @@ class Loader {
         add("sim.solver", "/simulation/solver",
             "expected one of: " + list(solvers) + ", got " + v.dump() + (v.is_string() ? hint(v.get<std::string>()) : ""));
       else s.solver = v.get<std::string>();
+    }
+    if (sim.contains("compiled")) {
+      const json& v = sim["compiled"];
+      if (!v.is_boolean())
+        add("sim.value", "/simulation/compiled", "expected true or false, got " + (v.is_null() ? std::string("null") : type_name(v) + " " + v.dump()));
+      else s.compiled = v.get<bool>();
     }
     if (s.max_step > 0 && s.min_step > 0 && s.min_step > s.max_step)
       add("sim.value", "/simulation/min_step", "min_step must not exceed max_step");

@@ -9,6 +9,8 @@
 #include <stdexcept>
 
 #include "blockflow/errors.h"
+#include "compiled_code.h"
+#include "solvers/fixed_step.h"
 
 namespace blockflow {
 
@@ -16,17 +18,9 @@ namespace {
 constexpr std::uint64_t kExponentBits = 0x7ff0000000000000ULL;  // all ones: inf or NaN
 constexpr std::uint64_t kExponentOne = 0x0010000000000000ULL;   // + 1 carries into the sign bit only then
 
-// Whether v[begin, end) holds a NaN or an infinity: one pass without branches, on the integer
-// units (a floating-point test, v · 0 summed, measured slower: the plant's arithmetic keeps the
-// floating-point units busy, the integer ones idle).
+// Whether v[begin, end) holds a NaN or an infinity (compiled_runtime.h says how).
 bool any_nonfinite(const double* v, long long begin, long long end) {
-  std::uint64_t bad = 0;
-  for (long long i = begin; i < end; ++i) {
-    std::uint64_t bits;
-    std::memcpy(&bits, v + i, sizeof bits);
-    bad |= static_cast<std::uint64_t>((bits & kExponentBits) == kExponentBits);
-  }
-  return bad != 0;
+  return compiled::any_nonfinite(v + begin, static_cast<long>(end - begin));  // the compiled code's test too
 }
 
 // The same over a list of [begin, end) ranges, with the other bit test: the exponent field plus
@@ -219,6 +213,140 @@ Simulator::Simulator(const Diagram& diagram, SimulationSettings settings)
   }
   context_ = diagram_.make_context();
   derivatives_->prepare();
+  if (settings_.compiled) compile_steps();
+}
+
+// Compiled mode: the steps between hits as one generated function (docs/compiled.md).
+void Simulator::compile_steps() {
+  const auto* fixed = dynamic_cast<const solvers::FixedStep*>(solver_.get());
+  if (!fixed) {
+    const int line = diagram_.line_of("/simulation/compiled");
+    throw DiagramError(std::vector<Diagnostic>{
+        {"sim.value", "/simulation/compiled",
+         "compiled mode runs the fixed-step solvers (rk4, euler), not " + settings_.solver +
+             ": choose one of them with a max_step, or leave \"compiled\" out",
+         line}});
+  }
+  compiled_info_.on = true;
+  if (!(diagram_.continuous_state_size() > 0 || diagram_.has_continuous_blocks())) return;  // no steps between hits
+  inv_max_step_ = fixed->inv_max_step();
+  detail::StepsPlan plan;
+  plan.continuous_states = diagram_.continuous_state_size();
+  plan.euler = fixed->euler();
+  const auto code_calls = [&](const std::vector<Call>& calls) {
+    std::vector<detail::CodeCall> out;
+    for (const Call& c : calls) {
+      int index = 0;
+      while (&diagram_.block(index) != c.block) ++index;
+      out.push_back({c.block, c.packed, index, c.outputs_begin, c.outputs_end});
+    }
+    return out;
+  };
+  plan.stage_outputs = code_calls(stage_calls_);
+  plan.derivatives = code_calls(stateful_calls_);
+  plan.between_outputs = code_calls(between_calls_);
+  plan.between_updates = code_calls(between_updates_);
+  plan.between_recorders = between_recorders_;
+  const Block* emitting = nullptr;
+  detail::GeneratedSource source;
+  try {
+    source = detail::generate_steps(plan, &emitting);
+  } catch (const std::exception& e) {
+    const std::string who = emitting ? "block '" + emitting->id() + "' (" + emitting->type() + ") failed in emit_code(): " : "";
+    throw RunError("run.compile", "compiled mode: " + who + e.what() + "; nothing was run");
+  }
+  compiled_ = detail::CompiledCode::get(source.text);
+  compiled_fn_ = compiled_->steps();
+  compiled_info_.own_code_calls = source.compiled_calls;
+  compiled_info_.interface_calls = source.engine_calls;
+  compiled_stages_.assign(5 * static_cast<std::size_t>(plan.continuous_states), 0.0);
+  env_.simulator = this;
+  env_.call = &Simulator::compiled_call;
+  env_.record = &Simulator::compiled_record;
+}
+
+// A block without code of its own, or whose code found an error, called from the compiled code
+// through its Block interface, as the interpreted loop calls it.
+void Simulator::compiled_call(compiled::Env* env, int call, int b, double t, const double* x, double* xdot) {
+  Simulator& s = *static_cast<Simulator*>(env->simulator);
+  s.context_.t = env->t;  // a failure's time: the step's start at a stage, else the major step's
+  const Call& c = s.calls_[b];
+  double* const signals = s.context_.signals.data();
+  double* const xd = s.context_.xd.data();
+  double* const work = s.context_.work.data();
+  const BlockContext ctx(t, signals, c.packed, x, xd, work);
+  s.current_block_ = c.block;
+  switch (call) {
+    case compiled::kMajorOutput:
+      s.current_call_ = "output";
+      c.block->output(ctx);
+      break;
+    case compiled::kStageOutput:
+      s.in_stage_ = true;
+      s.current_call_ = "output";
+      c.block->output(ctx);
+      s.in_stage_ = false;
+      break;
+    case compiled::kDerivatives:
+      s.current_call_ = "derivatives";
+      c.block->derivatives(ctx, Vector(xdot + c.packed[BlockLayout::kPackedX], c.packed[BlockLayout::kPackedX + 1]));
+      break;
+    default:
+      s.current_call_ = "update";
+      c.block->update(ctx, Vector(xd + c.packed[BlockLayout::kPackedXd], c.packed[BlockLayout::kPackedXd + 1]));
+      break;
+  }
+  s.current_block_ = nullptr;
+}
+
+void Simulator::compiled_record(compiled::Env* env, int recorder, double t) {
+  Simulator& s = *static_cast<Simulator*>(env->simulator);
+  s.context_.t = t;
+  s.record(recorder);
+}
+
+// Steps 1 .. n of the plan to target.t taken by the compiled code, with the major steps
+// between them; the last major step (at target.t) is left to advance. NotTaken when the plan is
+// one step: the solver takes it. In chunks of at most 1024 steps, so that a long interval (a
+// continuous diagram without discrete rates) still sees request_stop and shows its progress.
+Simulator::CompiledSteps Simulator::compiled_steps(const Target& target) {
+  const compiled::Plan plan = compiled::make_plan(context_.t, target.t, inv_max_step_);
+  if (plan.n < 2) return CompiledSteps::NotTaken;
+  env_.signals = context_.signals.data();
+  env_.x = context_.x.data();
+  env_.xd = context_.xd.data();
+  env_.work = context_.work.data();
+  env_.stages = compiled_stages_.data();
+  constexpr long long kChunk = 1024;
+  for (long long k = 1; k <= plan.n;) {
+    const long long last = std::min(plan.n, k + kChunk - 1);
+    const int status = compiled_fn_(&env_, &plan, k, last);
+    if (status != compiled::kOk) {
+      steps_ += env_.failed_step - k + 1;
+      major_steps_ += env_.failed_step - k;
+      context_.t = env_.failed_t;
+      context_.at_tick = false;
+      if (status == compiled::kNonfiniteState) report_nonfinite_state();
+      report_nonfinite(calls_[env_.failed_block]);
+      throw RunError("run.failed", "compiled code returned status " + std::to_string(status));  // not reached
+    }
+    const long long majors = std::min(last, plan.n - 1) - k + 1;  // step n's is advance's
+    steps_ += majors;
+    major_steps_ += majors;
+    context_.t = plan.time(std::min(last, plan.n - 1));
+    context_.at_tick = false;
+    short_steps_ = 0;  // each step of a plan of two or more is at least max_step / 2 long
+    if (progress_ && (major_steps_ >> 12) != progress_mark_) {
+      progress_mark_ = major_steps_ >> 12;
+      progress_(context_.t);
+    }
+    if (last < plan.n && stop_requested_.load(std::memory_order_relaxed)) {
+      stopped_ = true;
+      return CompiledSteps::Stopped;
+    }
+    k = last + 1;
+  }
+  return CompiledSteps::Taken;
 }
 
 Simulator::~Simulator() = default;
@@ -581,8 +709,12 @@ void Simulator::advance(double t_stop) {
     if (!short_of_target) target = choose_target(t_stop);
     double reached = target.t;
     if (integrate) {
-      derivatives_->begin_step();
-      reached = solver_->step(*derivatives_, context_.t, target.t, context_.x);
+      const CompiledSteps compiled = compiled_fn_ ? compiled_steps(target) : CompiledSteps::NotTaken;
+      if (compiled == CompiledSteps::Stopped) return;
+      if (compiled == CompiledSteps::NotTaken) {
+        derivatives_->begin_step();
+        reached = solver_->step(*derivatives_, context_.t, target.t, context_.x);
+      }
     }
     current_block_ = nullptr;
     ++steps_;
@@ -614,22 +746,29 @@ void Simulator::advance(double t_stop) {
       context_.t = reached;
       context_.at_tick = false;
     }
-    const bool bad = any_nonfinite(context_.x.data(), 0, context_.x.size());
-    for (Eigen::Index i = 0; bad && i < context_.x.size(); ++i) {
-      if (std::isfinite(context_.x[i])) continue;
-      std::string owner = "?";
-      for (int b : stateful_blocks_) {
-        const BlockLayout& L = diagram_.layout(b);
-        if (i >= L.x_offset && i < L.x_offset + L.x_size)
-          owner = "block '" + diagram_.block(b).id() + "' (" + diagram_.block(b).type() + ") state " +
-                  std::to_string(i - L.x_offset);
-      }
-      throw RunError("run.nonfinite", owner + " became " + (std::isnan(context_.x[i]) ? "NaN" : "infinite") +
-                                          " while integrating to t = " + time_text(context_.t) + " s");
-    }
+    if (any_nonfinite(context_.x.data(), 0, context_.x.size())) report_nonfinite_state();
     major_step();
-    if (progress_ && (major_steps_ & 4095) == 0) progress_(context_.t);
+    if (progress_ && (major_steps_ >> 12) != progress_mark_) {  // every 4096 major steps
+      progress_mark_ = major_steps_ >> 12;
+      progress_(context_.t);
+    }
   }
+}
+
+void Simulator::report_nonfinite_state() const {
+  for (Eigen::Index i = 0; i < context_.x.size(); ++i) {
+    if (std::isfinite(context_.x[i])) continue;
+    std::string owner = "?";
+    for (int b : stateful_blocks_) {
+      const BlockLayout& L = diagram_.layout(b);
+      if (i >= L.x_offset && i < L.x_offset + L.x_size)
+        owner = "block '" + diagram_.block(b).id() + "' (" + diagram_.block(b).type() + ") state " +
+                std::to_string(i - L.x_offset);
+    }
+    throw RunError("run.nonfinite", owner + " became " + (std::isnan(context_.x[i]) ? "NaN" : "infinite") +
+                                        " while integrating to t = " + time_text(context_.t) + " s");
+  }
+  throw RunError("run.failed", "no state is NaN or infinite");  // not reached: called when one is
 }
 
 }  // namespace blockflow

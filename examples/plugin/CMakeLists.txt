@@ -5,7 +5,7 @@
 cmake_minimum_required(VERSION 3.25)
 project(mechanics_plugin LANGUAGES CXX)
 
-find_package(blockflow 0.4 REQUIRED)
+find_package(blockflow 0.5 REQUIRED)
 
 # A MODULE library built against blockflow::engine: build/libmechanics.so
 blockflow_add_plugin(mechanics SOURCES friction_wheel.cpp)

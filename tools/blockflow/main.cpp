@@ -284,6 +284,9 @@ int cmd_run(const Common& c, const std::string& out_opt, bool quiet, bool no_plo
   } catch (const bf::DiagramError& e) {
     print_diagnostics(e, c.diagram);
     return kExitInvalid;
+  } catch (const bf::RunError& e) {  // compiled mode's compiler (run.compile)
+    std::fprintf(stderr, "%s\nblockflow: nothing was run and no file was written or replaced\n", e.format().c_str());
+    return kExitRun;
   }
   spdlog::debug("solver {}, max_step {} s, t_end {} s, output {}", spec.simulation.solver, sim->settings().max_step,
                 spec.simulation.t_end, out.string());
@@ -469,6 +472,9 @@ int cmd_validate(const Common& c) {
   } catch (const bf::DiagramError& e) {
     print_diagnostics(e, c.diagram);
     return kExitInvalid;
+  } catch (const bf::RunError& e) {  // compiled mode's compiler (run.compile): the diagram is valid
+    std::fprintf(stderr, "%s\n", e.format().c_str());
+    return kExitRun;
   }
 }
 

@@ -37,6 +37,9 @@
 
 namespace blockflow {
 
+class CodeWriter;      // codegen.h
+enum class CodePhase;  // codegen.h
+
 inline constexpr int kInheritWidth = -1;  // port width taken from the connected signal
 inline constexpr int kMaxPortsPerBlock = 10'000;  // inputs, and outputs, of one block
 inline constexpr int kMaxPortWidth = 1'000'000;    // values carried by one port
@@ -158,6 +161,13 @@ class Block {
     double value;
   };
   virtual void report_metrics(const BlockContext& ctx, std::vector<Metric>& out) const;
+
+  // Compiled mode (codegen.h, docs/compiled.md): writes C++ statements that do what output(),
+  // derivatives() or update() does, for `phase`, with the names `w` gives, and returns true;
+  // or returns false (the default), and the compiled code calls the method instead. Called
+  // once per phase the run needs, before the run; the statements must compute the same
+  // numbers to the bit as the method.
+  virtual bool emit_code(CodePhase phase, CodeWriter& w) const;
 
   // --- build time ---
   // Called by the builder once the widths of the inputs are known (entries still kInheritWidth

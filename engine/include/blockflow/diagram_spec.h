@@ -22,6 +22,7 @@ struct SimulationSettings {
   double atol = 1e-9;            // dopri45
   double min_step = 0.0;         // s; 0: auto (1e-12 * max(1, t_end)); dopri45 fails below it
   double initial_step = 0.0;     // s; 0: auto (dopri45)
+  bool compiled = false;         // compiled mode (docs/compiled.md): fixed-step solvers only
 };
 
 struct BlockSpec {

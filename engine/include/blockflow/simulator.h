@@ -43,6 +43,7 @@
 #include <utility>
 #include <vector>
 
+#include "blockflow/compiled_runtime.h"
 #include "blockflow/context.h"
 #include "blockflow/diagram.h"
 #include "blockflow/diagram_spec.h"
@@ -50,6 +51,9 @@
 #include "blockflow/solver.h"
 
 namespace blockflow {
+namespace detail {
+class CompiledCode;  // engine/src/compiled_code.h
+}  // namespace detail
 
 class Simulator {
  public:
@@ -81,6 +85,14 @@ class Simulator {
   void set_progress_callback(std::function<void(double)> cb) { progress_ = std::move(cb); }
   // How many times discrete rate r has hit so far.
   long long hits(int rate) const { return hits_[rate]; }
+  // Compiled mode (settings.compiled, docs/compiled.md): whether the steps between hits run as
+  // compiled code, and of their block calls how many are the blocks' own code and how many go
+  // through the Block interface.
+  struct CompiledInfo {
+    bool on = false;
+    int own_code_calls = 0, interface_calls = 0;
+  };
+  const CompiledInfo& compiled_info() const { return compiled_info_; }
 
  private:
   class Derivatives;
@@ -92,6 +104,13 @@ class Simulator {
   };
   void major_step();
   void advance(double t_stop);  // advance_to's loop
+  enum class CompiledSteps { NotTaken, Taken, Stopped };
+  struct Target;
+  CompiledSteps compiled_steps(const Target& target);  // steps 1 .. n to target in compiled code
+  void compile_steps();                                // the constructor's, when settings.compiled
+  static void compiled_call(compiled::Env* env, int call, int block, double t, const double* x, double* xdot);
+  static void compiled_record(compiled::Env* env, int recorder, double t);
+  [[noreturn]] void report_nonfinite_state() const;    // the state holds a NaN or infinity
   // The end of an interval: a discrete hit (tick), a block's time event, or t_stop.
   struct Target {
     double t;
@@ -155,6 +174,14 @@ class Simulator {
   mutable const char* current_call_ = "";
   mutable bool in_stage_ = false;  // current_block_ runs in a solver stage (during a step from context_.t)
   std::atomic<bool> stop_requested_{false};
+  long long progress_mark_ = 0;  // major_steps_ / 4096 when progress_ was last called
+  // Compiled mode: the loaded code, the Env it is called with, its stages' buffer.
+  std::shared_ptr<const detail::CompiledCode> compiled_;
+  compiled::StepsFn compiled_fn_ = nullptr;
+  compiled::Env env_;
+  std::vector<double> compiled_stages_;
+  double inv_max_step_ = 0.0;
+  CompiledInfo compiled_info_;
 };
 
 }  // namespace blockflow

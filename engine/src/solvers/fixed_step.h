@@ -1,4 +1,5 @@
 #pragma once
+#include "blockflow/compiled_runtime.h"
 #include "blockflow/solver.h"
 
 namespace blockflow::solvers {
@@ -11,6 +12,8 @@ class FixedStep : public Solver {
   bool variable_step() const override { return false; }
   void resize(int n) override;
   double step(OdeSystem& f, double t, double t_target, Eigen::VectorXd& x) override;
+  bool euler() const { return method_ == Method::Euler; }
+  double inv_max_step() const { return inv_max_step_; }
 
  private:
   Method method_;
@@ -18,11 +21,11 @@ class FixedStep : public Solver {
   // The stages k1 .. k4 and the stage state, n values each, one after the other in one buffer:
   // a step touches two or three cache lines for a small state instead of five.
   Eigen::VectorXd stages_;
-  // The steps planned towards plan_target_: plan_steps_ of plan_h_ from plan_t0_, plan_left_ of
-  // them still to take, the next from plan_next_t_.
-  double plan_target_ = 0.0, plan_t0_ = 0.0, plan_next_t_ = 0.0, plan_h_ = 0.0;
-  double plan_half_ = 0.0, plan_sixth_ = 0.0;  // h / 2 and h / 6 of the plan
-  long long plan_steps_ = 0, plan_left_ = 0;
+  // The steps planned towards plan_.target, plan_left_ of them still to take, the next from
+  // plan_next_t_.
+  compiled::Plan plan_;
+  double plan_next_t_ = 0.0;
+  long long plan_left_ = 0;
 };
 
 }  // namespace blockflow::solvers
