@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "blockflow/errors.h"
 #include "compiled_code.h"
@@ -233,13 +234,11 @@ void Simulator::compile_steps() {
   detail::StepsPlan plan;
   plan.continuous_states = diagram_.continuous_state_size();
   plan.euler = fixed->euler();
+  std::unordered_map<const Block*, int> index;
+  for (int b = 0; b < diagram_.num_blocks(); ++b) index[&diagram_.block(b)] = b;
   const auto code_calls = [&](const std::vector<Call>& calls) {
     std::vector<detail::CodeCall> out;
-    for (const Call& c : calls) {
-      int index = 0;
-      while (&diagram_.block(index) != c.block) ++index;
-      out.push_back({c.block, c.packed, index, c.outputs_begin, c.outputs_end});
-    }
+    for (const Call& c : calls) out.push_back({c.block, c.packed, index.at(c.block), c.outputs_begin, c.outputs_end});
     return out;
   };
   plan.stage_outputs = code_calls(stage_calls_);
