@@ -1,5 +1,7 @@
 #include "discrete/unit_delay.h"
 
+#include "blockflow/codegen.h"
+
 #include <utility>
 
 #include "block_util.h"
@@ -27,6 +29,18 @@ void UnitDelay::initialize(Vector /*x0*/, Vector xd0) const { fill_initial(xd0, 
 void UnitDelay::output(const BlockContext& ctx) const { ctx.out(0) = ctx.xd(); }
 
 void UnitDelay::update(const BlockContext& ctx, Vector xd) const { xd = ctx.in(0); }
+
+bool UnitDelay::emit_code(CodePhase phase, CodeWriter& w) const {
+  if (phase == CodePhase::Output) {
+    for (int i = 0, n = w.out_width(0); i < n; ++i) w.line(w.out(0, i) + " = " + w.xd(i) + ";");
+    return true;
+  }
+  if (phase == CodePhase::Update) {
+    for (int i = 0, n = w.in_width(0); i < n; ++i) w.line(w.xd(i) + " = " + w.in(0, i) + ";");
+    return true;
+  }
+  return false;
+}
 
 void register_unit_delay(Registry& registry) {
   BlockTypeInfo info;

@@ -22,6 +22,7 @@ class UnitDelay final : public Block {
   explicit UnitDelay(const Params& params);
   void initialize(Vector x0, Vector xd0) const override;
   void output(const BlockContext& ctx) const override;
+  bool emit_code(CodePhase phase, CodeWriter& w) const override;
   // Before the first hit (offset > 0) the output is already `initial`, as in Simulink.
   void initial_outputs(const BlockContext& ctx) const override { output(ctx); }
   void update(const BlockContext& ctx, Vector xd) const override;

@@ -1,5 +1,7 @@
 #include "discrete/zero_order_hold.h"
 
+#include "blockflow/codegen.h"
+
 #include <utility>
 
 #include "block_util.h"
@@ -14,6 +16,12 @@ ZeroOrderHold::ZeroOrderHold(const Params& params) {
 }
 
 void ZeroOrderHold::output(const BlockContext& ctx) const { ctx.out(0) = ctx.in(0); }
+
+bool ZeroOrderHold::emit_code(CodePhase phase, CodeWriter& w) const {
+  if (phase != CodePhase::Output) return false;
+  for (int i = 0, n = w.out_width(0); i < n; ++i) w.line(w.out(0, i) + " = " + w.in(0, i) + ";");
+  return true;
+}
 
 void register_zero_order_hold(Registry& registry) {
   BlockTypeInfo info;

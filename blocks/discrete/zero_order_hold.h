@@ -18,6 +18,7 @@ class ZeroOrderHold final : public Block {
  public:
   explicit ZeroOrderHold(const Params& params);
   void output(const BlockContext& ctx) const override;
+  bool emit_code(CodePhase phase, CodeWriter& w) const override;
 };
 
 }  // namespace blockflow::blocks

@@ -1,5 +1,7 @@
 #include "math/demux.h"
 
+#include "blockflow/codegen.h"
+
 #include <cmath>
 #include <numeric>
 #include <string>
@@ -75,6 +77,14 @@ void Demux::output(const BlockContext& ctx) const {
     for (int j = 0; j < w; ++j) y[j] = u[j];
     u += w;
   }
+}
+
+bool Demux::emit_code(CodePhase phase, CodeWriter& w) const {
+  if (phase != CodePhase::Output) return false;
+  int at = 0;
+  for (int i = 0; i < outputs_; ++i)
+    for (int j = 0, width = w.out_width(i); j < width; ++j) w.line(w.out(i, j) + " = " + w.in(0, at++) + ";");
+  return true;
 }
 
 void register_demux(Registry& registry) {

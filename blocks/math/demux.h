@@ -17,6 +17,7 @@ class Demux final : public Block {
  public:
   explicit Demux(const Params& params);
   void output(const BlockContext& ctx) const override;
+  bool emit_code(CodePhase phase, CodeWriter& w) const override;
   // Checks u's width against the split and sizes equal pieces.
   void resolve_widths(std::span<const int> input_widths) override;
 

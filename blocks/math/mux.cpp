@@ -1,5 +1,7 @@
 #include "math/mux.h"
 
+#include "blockflow/codegen.h"
+
 #include <algorithm>
 #include <string>
 #include <utility>
@@ -32,6 +34,14 @@ void Mux::output(const BlockContext& ctx) const {
     y.segment(at, w) = ctx.in(i);
     at += w;
   }
+}
+
+bool Mux::emit_code(CodePhase phase, CodeWriter& w) const {
+  if (phase != CodePhase::Output) return false;
+  int at = 0;
+  for (int i = 0; i < num_inputs(); ++i)
+    for (int j = 0, width = w.in_width(i); j < width; ++j) w.line(w.out(0, at++) + " = " + w.in(i, j) + ";");
+  return true;
 }
 
 void register_mux(Registry& registry) {

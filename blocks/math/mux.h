@@ -14,6 +14,7 @@ class Mux final : public Block {
  public:
   explicit Mux(const BlockConfig& config);
   void output(const BlockContext& ctx) const override;
+  bool emit_code(CodePhase phase, CodeWriter& w) const override;
   // y's width is the sum, so it is known only once every input's is.
   void resolve_widths(std::span<const int> input_widths) override;
 };

@@ -1,5 +1,7 @@
 #include "math/product.h"
 
+#include "blockflow/codegen.h"
+
 #include <algorithm>
 #include <utility>
 
@@ -73,6 +75,28 @@ void Product::output(const BlockContext& ctx) const {
       for (int j = 0; j < n; ++j) y[j] /= u[j * step];
     }
   }
+}
+
+// Compiled mode: the same operations in the same order as output().
+bool Product::emit_code(CodePhase phase, CodeWriter& w) const {
+  if (phase != CodePhase::Output) return false;
+  const int n = w.out_width(0);
+  const int inputs = static_cast<int>(ops_.size());
+  const auto apply = [](const std::string& acc, char op, const std::string& u) {
+    return acc.empty() ? (op == '*' ? u : "1.0 / " + u) : "(" + acc + ") " + op + " " + u;
+  };
+  if (inputs == 1) {
+    std::string acc;
+    for (int j = 0, width = w.in_width(0); j < width; ++j) acc = apply(acc, ops_[0], w.in(0, j));
+    w.line(w.out(0) + " = " + acc + ";");
+    return true;
+  }
+  for (int j = 0; j < n; ++j) {
+    std::string acc;
+    for (int i = 0; i < inputs; ++i) acc = apply(acc, ops_[i], w.in(i, w.in_width(i) == n ? j : 0));
+    w.line(w.out(0, j) + " = " + acc + ";");
+  }
+  return true;
 }
 
 void register_product(Registry& registry) {

@@ -18,6 +18,7 @@ class Product final : public Block {
  public:
   explicit Product(const BlockConfig& config);
   void output(const BlockContext& ctx) const override;
+  bool emit_code(CodePhase phase, CodeWriter& w) const override;
   // Like the default, but a width-1 input is expanded to the common width.
   void resolve_widths(std::span<const int> input_widths) override;
 

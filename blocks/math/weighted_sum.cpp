@@ -1,5 +1,7 @@
 #include "math/weighted_sum.h"
 
+#include "blockflow/codegen.h"
+
 #include <algorithm>
 #include <string>
 #include <utility>
@@ -57,6 +59,20 @@ void WeightedSum::output(const BlockContext& ctx) const {
       for (int j = 0; j < n; ++j) y[j] += wi * u[j];
     }
   }
+}
+
+// Compiled mode: the same products and additions in the same order as output().
+bool WeightedSum::emit_code(CodePhase phase, CodeWriter& w) const {
+  if (phase != CodePhase::Output) return false;
+  for (int j = 0, n = w.out_width(0); j < n; ++j) {
+    std::string acc;
+    for (int i = 1; i <= inputs_; ++i) {
+      const std::string term = "(" + w.in(0, i - 1) + " * " + w.in(i, n == 1 ? 0 : j) + ")";
+      acc = i == 1 ? "0.0 + " + term : "(" + acc + ") + " + term;
+    }
+    w.line(w.out(0, j) + " = " + acc + ";");
+  }
+  return true;
 }
 
 void register_weighted_sum(Registry& registry) {

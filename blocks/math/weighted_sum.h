@@ -17,6 +17,7 @@ class WeightedSum final : public Block {
   explicit WeightedSum(const BlockConfig& config);
   void resolve_widths(std::span<const int> input_widths) override;
   void output(const BlockContext& ctx) const override;
+  bool emit_code(CodePhase phase, CodeWriter& w) const override;
 
  private:
   int inputs_ = 1;  // P, the weighted inputs u1 ... uP

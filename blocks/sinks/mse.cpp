@@ -5,14 +5,12 @@
 #include <utility>
 
 #include "block_util.h"
+#include "blockflow/codegen.h"
 #include "builtin_blocks.h"
+#include "kernel_texts.h"
+#include "kernels/mse_kernel.h"
 
 namespace blockflow::blocks {
-
-namespace {
-double percent(double num, double den) { return den > 0.0 ? 100.0 * num / den : 0.0; }
-double slack(double t) { return 1e-9 * std::max(1.0, std::fabs(t)); }
-}  // namespace
 
 Mse::Mse(const Params& p)
     : from_(p.number("from")), to_(p.has("to") ? p.number("to") : std::numeric_limits<double>::infinity()) {
@@ -24,9 +22,7 @@ Mse::Mse(const Params& p)
   set_sample_time(discrete_sample_time(p));
 }
 
-bool Mse::in_window(double t) const {
-  return t >= from_ - slack(from_) && (std::isinf(to_) || t < to_ - slack(to_));
-}
+bool Mse::in_window(double t) const { return kernels::mse_in_window(from_, to_, t); }
 
 void Mse::output(const BlockContext& ctx) const {
   const ConstVector s = ctx.xd();
@@ -36,7 +32,7 @@ void Mse::output(const BlockContext& ctx) const {
     num += e * e;
     den += r * r;
   }
-  ctx.out_scalar(0) = percent(num, den);
+  ctx.out_scalar(0) = kernels::mse_percent(num, den);
 }
 
 void Mse::update(const BlockContext& ctx, Vector xd) const {
@@ -50,6 +46,26 @@ void Mse::update(const BlockContext& ctx, Vector xd) const {
 void Mse::report_metrics(const BlockContext& ctx, std::vector<Metric>& out) const {
   const ConstVector s = ctx.xd();
   out.push_back({"", s[1] > 0.0 ? 100.0 * s[0] / s[1] : std::numeric_limits<double>::quiet_NaN()});
+}
+
+// Compiled mode: the same kernel, with the window written in.
+bool Mse::emit_code(CodePhase phase, CodeWriter& w) const {
+  if (phase == CodePhase::Derivatives) return false;
+  w.prelude("kernels/mse_kernel.h", kernel_text::mse_kernel);
+  const std::string window = "blockflow::kernels::mse_in_window(" + CodeWriter::number(from_) + ", " +
+                             CodeWriter::number(to_) + ", " + w.t() + ")";
+  if (phase == CodePhase::Output) {
+    w.line("{");
+    w.line("  double num = " + w.xd(0) + ", den = " + w.xd(1) + ";");
+    w.line("  if (" + window + ") { const double r = " + w.in(0) + ", e = r - " + w.in(1) +
+           "; num += e * e; den += r * r; }");
+    w.line("  " + w.out(0) + " = blockflow::kernels::mse_percent(num, den);");
+    w.line("}");
+    return true;
+  }
+  w.line("if (" + window + ") { const double r = " + w.in(0) + ", e = r - " + w.in(1) + "; " + w.xd(0) + " += e * e; " +
+         w.xd(1) + " += r * r; " + w.xd(2) + " += 1.0; }");
+  return true;
 }
 
 void register_mse(Registry& registry) {

@@ -23,6 +23,7 @@ class Mse final : public Block {
  public:
   explicit Mse(const Params& params);
   void output(const BlockContext& ctx) const override;
+  bool emit_code(CodePhase phase, CodeWriter& w) const override;
   void update(const BlockContext& ctx, Vector xd) const override;
   void report_metrics(const BlockContext& ctx, std::vector<Metric>& out) const override;
 

@@ -1,5 +1,7 @@
 #include "sinks/scope.h"
 
+#include "blockflow/codegen.h"
+
 #include <algorithm>
 #include <set>
 #include <string_view>
@@ -253,6 +255,8 @@ void Scope::resolve_widths(std::span<const int> input_widths) {
 }
 
 void Scope::output(const BlockContext& /*ctx*/) const {}
+
+bool Scope::emit_code(CodePhase phase, CodeWriter&) const { return phase == CodePhase::Output; }  // nothing to compute
 
 void register_scope(Registry& registry) {
   BlockTypeInfo info;

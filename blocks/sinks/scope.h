@@ -40,6 +40,7 @@ class Scope final : public Block {
  public:
   explicit Scope(const BlockConfig& config);
   void output(const BlockContext& ctx) const override;
+  bool emit_code(CodePhase phase, CodeWriter& w) const override;
   // Names the columns, which needs every input's width.
   void resolve_widths(std::span<const int> input_widths) override;
   const std::vector<std::string>* recorded_columns() const override { return &columns_; }

@@ -1,5 +1,7 @@
 #include "sources/clock.h"
 
+#include "blockflow/codegen.h"
+
 #include <utility>
 
 #include "builtin_blocks.h"
@@ -12,6 +14,12 @@ Clock::Clock(const Params& /*params*/) {
 }
 
 void Clock::output(const BlockContext& ctx) const { ctx.out_scalar(0) = ctx.time(); }
+
+bool Clock::emit_code(CodePhase phase, CodeWriter& w) const {
+  if (phase != CodePhase::Output) return false;
+  w.line(w.out(0) + " = " + w.t() + ";");
+  return true;
+}
 
 void register_clock(Registry& registry) {
   BlockTypeInfo info;

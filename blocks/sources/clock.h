@@ -12,6 +12,7 @@ class Clock final : public Block {
  public:
   explicit Clock(const Params& params);
   void output(const BlockContext& ctx) const override;
+  bool emit_code(CodePhase phase, CodeWriter& w) const override;
 };
 
 }  // namespace blockflow::blocks

@@ -1,5 +1,7 @@
 #include "sources/sine.h"
 
+#include "blockflow/codegen.h"
+
 #include <cmath>
 
 #include "builtin_blocks.h"
@@ -18,6 +20,13 @@ Sine::Sine(const Params& params)
 
 void Sine::output(const BlockContext& ctx) const {
   ctx.out_scalar(0) = bias_ + amplitude_ * std::sin(frequency_ * ctx.time() + phase_);
+}
+
+bool Sine::emit_code(CodePhase phase, CodeWriter& w) const {
+  if (phase != CodePhase::Output) return false;
+  w.line(w.out(0) + " = " + CodeWriter::number(bias_) + " + " + CodeWriter::number(amplitude_) + " * std::sin(" +
+         CodeWriter::number(frequency_) + " * " + w.t() + " + " + CodeWriter::number(phase_) + ");");
+  return true;
 }
 
 void register_sine(Registry& registry) {

@@ -14,6 +14,7 @@ class Sine final : public Block {
  public:
   explicit Sine(const Params& params);
   void output(const BlockContext& ctx) const override;
+  bool emit_code(CodePhase phase, CodeWriter& w) const override;
 
  private:
   double amplitude_, frequency_, phase_, bias_;

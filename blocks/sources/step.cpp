@@ -1,5 +1,7 @@
 #include "sources/step.h"
 
+#include "blockflow/codegen.h"
+
 #include <limits>
 
 #include "builtin_blocks.h"
@@ -18,6 +20,13 @@ void Step::output(const BlockContext& ctx) const {
 
 double Step::next_time_event(double t) const {
   return t < time_ ? time_ : std::numeric_limits<double>::infinity();
+}
+
+bool Step::emit_code(CodePhase phase, CodeWriter& w) const {
+  if (phase != CodePhase::Output) return false;
+  w.line(w.out(0) + " = " + w.t() + " < " + CodeWriter::number(time_) + " ? " + CodeWriter::number(before_) + " : " +
+         CodeWriter::number(after_) + ";");
+  return true;
 }
 
 void register_step(Registry& registry) {

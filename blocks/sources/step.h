@@ -16,6 +16,7 @@ class Step final : public Block {
  public:
   explicit Step(const Params& params);
   void output(const BlockContext& ctx) const override;
+  bool emit_code(CodePhase phase, CodeWriter& w) const override;
   double next_time_event(double t) const override;
 
  private:

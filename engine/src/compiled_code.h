@@ -19,7 +19,8 @@ struct CodeCall {
   int outputs_begin, outputs_end;
 };
 
-// What a step between hits computes, in order (the Simulator's lists).
+// What a step between hits and a major step at which every rate hits compute, in order (the
+// Simulator's lists).
 struct StepsPlan {
   int continuous_states = 0;
   bool euler = false;                       // else rk4
@@ -28,12 +29,17 @@ struct StepsPlan {
   std::vector<CodeCall> between_outputs;    // the major step between hits: outputs, each checked
   std::vector<CodeCall> between_updates;    // then updates
   std::vector<int> between_recorders;       // then recorders
+  std::vector<CodeCall> tick_outputs;       // the major step at which every rate hits: outputs,
+  std::vector<std::pair<int, int>> tick_ranges;  // then one check of these signal ranges,
+  std::vector<CodeCall> tick_updates;       // updates
+  std::vector<int> tick_recorders;          // and recorders
 };
 
 struct GeneratedSource {
   std::string text;
-  int compiled_calls = 0;  // block calls written as the block's own code
-  int engine_calls = 0;    // block calls through the Block interface (Env::call)
+  // Block calls written as the blocks' own code, and through the Block interface (Env::call):
+  // in the steps between hits (stages and major steps), and in the major step at a hit.
+  int between_own = 0, between_interface = 0, tick_own = 0, tick_interface = 0;
 };
 
 // Throws whatever a block's emit_code throws (the caller names the block).
@@ -50,11 +56,13 @@ class CompiledCode {
   CompiledCode(const CompiledCode&) = delete;
   CompiledCode& operator=(const CompiledCode&) = delete;
   compiled::StepsFn steps() const { return steps_; }
+  compiled::TickFn tick() const { return tick_; }
 
  private:
   CompiledCode() = default;
   void* handle_ = nullptr;
   compiled::StepsFn steps_ = nullptr;
+  compiled::TickFn tick_ = nullptr;
 };
 
 // The compiler command (BLOCKFLOW_CXX, or the compiler blockflow was built with) and its flags.

@@ -229,7 +229,6 @@ void Simulator::compile_steps() {
          line}});
   }
   compiled_info_.on = true;
-  if (!(diagram_.continuous_state_size() > 0 || diagram_.has_continuous_blocks())) return;  // no steps between hits
   inv_max_step_ = fixed->inv_max_step();
   detail::StepsPlan plan;
   plan.continuous_states = diagram_.continuous_state_size();
@@ -246,6 +245,10 @@ void Simulator::compile_steps() {
   plan.between_outputs = code_calls(between_calls_);
   plan.between_updates = code_calls(between_updates_);
   plan.between_recorders = between_recorders_;
+  plan.tick_outputs = code_calls(hit_calls_);
+  plan.tick_ranges = tick_ranges_;
+  plan.tick_updates = code_calls(hit_updates_);
+  plan.tick_recorders = hit_recorders_;
   const Block* emitting = nullptr;
   detail::GeneratedSource source;
   try {
@@ -255,9 +258,13 @@ void Simulator::compile_steps() {
     throw RunError("run.compile", "compiled mode: " + who + e.what() + "; nothing was run");
   }
   compiled_ = detail::CompiledCode::get(source.text);
-  compiled_fn_ = compiled_->steps();
-  compiled_info_.own_code_calls = source.compiled_calls;
-  compiled_info_.interface_calls = source.engine_calls;
+  // The steps between hits only when there are any (a diagram of discrete blocks has none).
+  if (diagram_.continuous_state_size() > 0 || diagram_.has_continuous_blocks()) compiled_fn_ = compiled_->steps();
+  compiled_tick_ = compiled_->tick();
+  compiled_info_.between_own = source.between_own;
+  compiled_info_.between_interface = source.between_interface;
+  compiled_info_.tick_own = source.tick_own;
+  compiled_info_.tick_interface = source.tick_interface;
   compiled_stages_.assign(5 * static_cast<std::size_t>(plan.continuous_states), 0.0);
   env_.simulator = this;
   env_.call = &Simulator::compiled_call;
@@ -546,6 +553,28 @@ void Simulator::major_step() {
     current_block_ = nullptr;
     for (int i : between_recorders_) record(i);  // 4. observers
   } else {
+    if (every_rate_hit && compiled_tick_) {
+      // Compiled mode: the same step, outputs, check, updates and recorders, as generated code.
+      env_.signals = signals;
+      env_.x = context_.x.data();
+      env_.xd = xd;
+      env_.work = work;
+      env_.t = t;  // a failure's time (Simulator::compiled_call)
+      int status = compiled::kOk;
+      try {
+        status = compiled_tick_(&env_, t);
+      } catch (...) {
+        // As below: a block upset by a NaN or infinity computed before it, the value's block.
+        std::size_t i = 0;
+        while (i < hit_calls_.size() && hit_calls_[i].block != current_block_) ++i;
+        report_first_nonfinite(hit_calls_.data(), i);
+        throw;
+      }
+      current_block_ = nullptr;
+      if (status != compiled::kOk) report_first_nonfinite(hit_calls_.data(), hit_calls_.size());
+      ++major_steps_;
+      return;
+    }
     if (every_rate_hit) {
       // Every block but the constants is due (a single-rate diagram's every tick): the list
       // made for it, with no test per block. A long one is read ahead of the calls (its blocks

@@ -87,12 +87,13 @@ struct Failure {
 // Runs a diagram of the faulty registry for 1 s with `solver` in steps of at most `max_step`:
 // the RunError it stopped with (id and message empty when it completed), the time reached and
 // the rows its scope `s` kept.
-Failure run_text(const std::string& text, const std::string& solver = "rk4", double max_step = 0.1) {
+Failure run_text(const std::string& text, const std::string& solver = "rk4", double max_step = 0.1, bool compiled = false) {
   const auto d = build_diagram(parse_diagram(text, "faulty.json"), faulty_registry());
   SimulationSettings s;
   s.t_end = 1.0;
   s.max_step = max_step;
   s.solver = solver;
+  s.compiled = compiled;
   Simulator sim(*d, s);
   MemoryRecorder rec;
   sim.add_observer(&rec);
@@ -111,6 +112,24 @@ Failure run_to_failure(const std::string& where, bool plain) {
   const Failure f = run_text(diagram(where, plain));
   if (f.id.empty()) ADD_FAILURE() << where << ": no error";
   return f;
+}
+
+// Compiled mode (docs/compiled.md) calls the plugin's block through its interface from the
+// generated code, between hits and at the ticks: every failure is the interpreted one, to the
+// message, the time and the rows kept. (max_step 0.01: ten steps between the scope's hits.)
+TEST(BlockFailure, CompiledModeFailsAsTheInterpretedLoopDoes) {
+  for (bool plain : {false, true}) {
+    for (const char* where : {"output", "derivatives", "update", "next_time_event"}) {
+      SCOPED_TRACE(std::string(where) + (plain ? " (int)" : " (std::runtime_error)"));
+      const Failure a = run_text(diagram(where, plain), "rk4", 0.01, false);
+      const Failure b = run_text(diagram(where, plain), "rk4", 0.01, true);
+      EXPECT_EQ(a.id, "run.block");
+      EXPECT_EQ(b.id, a.id);
+      EXPECT_EQ(b.message, a.message);
+      EXPECT_EQ(b.t, a.t);
+      EXPECT_EQ(b.rows, a.rows);
+    }
+  }
 }
 
 TEST(BlockFailure, WhileRunningItIsRunBlockWithTheCallAndTheTime) {

@@ -117,7 +117,7 @@ TEST(Compiled, every_diagram_gives_the_interpreted_numbers_to_the_bit) {
   }
 }
 
-// The plant of the paper's diagrams is the blocks' own code, nothing through the interface.
+// The plant of the paper's Fig. 1 is the blocks' own code, nothing through the interface.
 TEST(Compiled, the_paper_plant_is_compiled_whole) {
   const auto spec = bf::load_diagram_file(fs::path(BLOCKFLOW_SOURCE_DIR) / "diagrams/fig1_direct.json", {});
   const auto d = bf::build_diagram(spec, bf::testing::builtin_registry());
@@ -125,8 +125,13 @@ TEST(Compiled, the_paper_plant_is_compiled_whole) {
   s.compiled = true;
   bf::Simulator sim(*d, s);
   EXPECT_TRUE(sim.compiled_info().on);
-  EXPECT_GT(sim.compiled_info().own_code_calls, 0);
-  EXPECT_EQ(sim.compiled_info().interface_calls, 0);
+  EXPECT_GT(sim.compiled_info().between_own, 0);
+  EXPECT_EQ(sim.compiled_info().between_interface, 0);
+  // At a tick: 37 outputs and 10 updates (six networks, three mse, the backlash). The networks'
+  // and the fuzzifiers' go through their interface (6 + 2 outputs, 6 updates), the rest is the
+  // blocks' own code.
+  EXPECT_EQ(sim.compiled_info().tick_own + sim.compiled_info().tick_interface, 37 + 10);
+  EXPECT_EQ(sim.compiled_info().tick_interface, 6 + 2 + 6);
 }
 
 // A continuous loop through blocks with code (sum, gain, integrator, saturation) and without
@@ -152,8 +157,8 @@ TEST(Compiled, blocks_without_code_of_their_own_run_through_their_interface) {
                       {"from": "ss.y", "to": "sc.u1"}, {"from": "int.y", "to": "sc.u2"}]})";
     const auto [info, error] = compare_json(text);
     EXPECT_EQ(error, "");
-    EXPECT_GT(info.own_code_calls, 0);
-    EXPECT_GT(info.interface_calls, 0);
+    EXPECT_GT(info.between_own, 0);
+    EXPECT_GT(info.between_interface, 0);
   }
 }
 
@@ -196,6 +201,32 @@ TEST(Compiled, a_block_error_found_by_compiled_code_is_the_block_s_own_message) 
                        "input is 0.5"),
             std::string::npos)
       << error;
+}
+
+// An output that is infinite at a tick (1 / (t - 0.5) at t = 0.5), found by the tick's one check:
+// the first such block is named, as interpreted, and the rows before it are kept.
+TEST(Compiled, an_output_that_overflows_at_a_tick_is_reported_as_interpreted) {
+  std::string text = bf::testing::kInfiniteAtHalf;
+  text.replace(text.find("\"t_end\": 1.0"), 12, "\"t_end\": 1.0, \"max_step\": 0.01");
+  const std::string error = compare_json(text).second;
+  EXPECT_NE(error.find("error[run.nonfinite] block 'inv' (product) output y is infinite at t = 0.5 s"), std::string::npos)
+      << error;
+}
+
+// A diagram of discrete blocks only: no steps between hits, every tick compiled.
+TEST(Compiled, a_discrete_diagram_runs_its_ticks_compiled) {
+  const auto [info, error] = compare_json(R"({"blockflow": 1, "name": "counter", "simulation": {"t_end": 1.0},
+    "blocks": [{"id": "one", "type": "constant", "params": {"value": 0.25}},
+               {"id": "acc", "type": "sum", "params": {"signs": "++"}},
+               {"id": "z", "type": "unit_delay", "params": {"period": 0.01, "initial": [0.5]}},
+               {"id": "sq", "type": "product", "params": {"ops": "**"}},
+               {"id": "sc", "type": "scope", "params": {"period": 0.01}}],
+    "connections": [{"from": "one.y", "to": "acc.u1"}, {"from": "z.y", "to": "acc.u2"}, {"from": "acc.y", "to": "z.u"},
+                    {"from": "z.y", "to": "sq.u1"}, {"from": "z.y", "to": "sq.u2"}, {"from": "sq.y", "to": "sc.u1"}]})");
+  EXPECT_EQ(error, "");
+  EXPECT_EQ(info.between_own + info.between_interface, 0);
+  EXPECT_GT(info.tick_own, 0);
+  EXPECT_EQ(info.tick_interface, 0);
 }
 
 TEST(Compiled, dopri45_is_refused_at_simulation_compiled) {

@@ -80,6 +80,22 @@ inline bool any_nonfinite(const double* v, long n) {
   return bad != 0;
 }
 
+// The same test over a long range (a major step's every output), two values at a time (GCC's
+// vector extension: SSE2 on x86-64, whatever the flags).
+inline bool any_nonfinite_wide(const double* v, long n) {
+  typedef std::uint64_t Pair __attribute__((vector_size(16)));
+  constexpr std::uint64_t kExponentBits = 0x7ff0000000000000ULL;
+  const Pair mask = {kExponentBits, kExponentBits};
+  Pair bad = {0, 0};
+  long i = 0;
+  for (; i + 2 <= n; i += 2) {
+    Pair bits;
+    std::memcpy(&bits, v + i, sizeof bits);
+    bad |= (Pair)((bits & mask) == mask);
+  }
+  return (bad[0] | bad[1]) != 0 || (i < n && any_nonfinite(v + i, n - i));
+}
+
 // What a block's code does when it runs in the engine instead (CodeWriter::fallback): which of
 // its methods, and where.
 enum Call : int { kMajorOutput = 0, kStageOutput = 1, kDerivatives = 2, kUpdate = 3 };
@@ -111,5 +127,11 @@ enum Status : int { kOk = 0, kNonfiniteState = 1, kNonfiniteOutput = 2 };
 // the Simulator takes over (the interval's end: a hit, a time event or t_stop).
 using StepsFn = int (*)(Env* env, const Plan* plan, long long k_begin, long long k_end);
 inline constexpr const char* kStepsSymbol = "blockflow_compiled_steps";
+// The second: the major step at time t at which every discrete rate hits (the Simulator has
+// counted the hits): every non-constant block's output, one finiteness check of them all
+// (kNonfiniteOutput, failed_block -1: the Simulator names the first such block), the updates
+// and the recorders.
+using TickFn = int (*)(Env* env, double t);
+inline constexpr const char* kTickSymbol = "blockflow_compiled_tick";
 
 }  // namespace blockflow::compiled

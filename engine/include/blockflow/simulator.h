@@ -85,12 +85,13 @@ class Simulator {
   void set_progress_callback(std::function<void(double)> cb) { progress_ = std::move(cb); }
   // How many times discrete rate r has hit so far.
   long long hits(int rate) const { return hits_[rate]; }
-  // Compiled mode (settings.compiled, docs/compiled.md): whether the steps between hits run as
-  // compiled code, and of their block calls how many are the blocks' own code and how many go
-  // through the Block interface.
+  // Compiled mode (settings.compiled, docs/compiled.md): whether the steps between hits and the
+  // major steps at which every rate hits run as compiled code, and of their block calls how
+  // many are the blocks' own code and how many go through the Block interface.
   struct CompiledInfo {
     bool on = false;
-    int own_code_calls = 0, interface_calls = 0;
+    int between_own = 0, between_interface = 0;  // the steps between hits: stages and major steps
+    int tick_own = 0, tick_interface = 0;        // the major step at which every rate hits
   };
   const CompiledInfo& compiled_info() const { return compiled_info_; }
 
@@ -178,6 +179,7 @@ class Simulator {
   // Compiled mode: the loaded code, the Env it is called with, its stages' buffer.
   std::shared_ptr<const detail::CompiledCode> compiled_;
   compiled::StepsFn compiled_fn_ = nullptr;
+  compiled::TickFn compiled_tick_ = nullptr;
   compiled::Env env_;
   std::vector<double> compiled_stages_;
   double inv_max_step_ = 0.0;
