@@ -217,7 +217,8 @@ Simulator::Simulator(const Diagram& diagram, SimulationSettings settings)
   if (settings_.compiled) compile_steps();
 }
 
-// Compiled mode: the steps between hits as one generated function (docs/compiled.md).
+// Compiled mode (docs/compiled.md): the steps between hits and the major step at which every
+// rate hits as generated functions, made from the lists the interpreted loop runs.
 void Simulator::compile_steps() {
   const auto* fixed = dynamic_cast<const solvers::FixedStep*>(solver_.get());
   if (!fixed) {
@@ -312,7 +313,9 @@ void Simulator::compiled_record(compiled::Env* env, int recorder, double t) {
 }
 
 // Steps 1 .. n of the plan to target.t taken by the compiled code, with the major steps
-// between them; the last major step (at target.t) is left to advance. NotTaken when the plan is
+// between them; the last major step (at target.t) is left to advance. Those major steps need
+// none of major_step()'s rate bookkeeping: no rate hits inside the interval (its end is the next
+// hit), and major_step() recounts the hits at the interval's end. NotTaken when the plan is
 // one step: the solver takes it. In chunks of at most 1024 steps, so that a long interval (a
 // continuous diagram without discrete rates) still sees request_stop and shows its progress.
 Simulator::CompiledSteps Simulator::compiled_steps(const Target& target) {

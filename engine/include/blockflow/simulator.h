@@ -27,6 +27,10 @@
 // A discrete rate {period, offset} hits at the base ticks k with k*base = offset + n*period
 // and k*base < t_end, so a 0.01 s block hits exactly 50 000 times in 500 s.
 //
+// Compiled mode (settings.compiled, docs/compiled.md) runs the same lists of calls -- a fixed-step
+// solver's steps between hits with their major steps, and a major step at which every rate hits --
+// as generated code, with the same results to the bit.
+//
 // Work that no one reads is skipped; the results are the same to the bit:
 //   - a solver stage computes only the continuous blocks that feed, directly or through other
 //     continuous blocks, a block with continuous state (the rest is not read during stages);
