@@ -28,6 +28,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     blockflow::DiagramSpec spec = blockflow::parse_diagram(text, "fuzz.json", options);
     auto diagram = blockflow::build_diagram(spec, registry());
+    // Compiled mode's checks (its solver) stay; its compiler run does not: it is not the
+    // loader's and builder's code this fuzzes, and a compile per input would be seconds.
+    if (spec.simulation.compiled && spec.simulation.solver != "dopri45") spec.simulation.compiled = false;
     blockflow::Simulator simulator(*diagram, spec.simulation);  // checks the settings too
     (void)simulator;
   } catch (const blockflow::DiagramError&) {
