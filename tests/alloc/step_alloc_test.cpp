@@ -228,19 +228,25 @@ TEST(StepLoop, allocates_nothing_after_the_first_step_in_any_diagram) {
       ADD_FAILURE() << "does not build, so its step loop cannot be checked: " << e.what();
       continue;
     }
-    bf::CsvObserver csv(out / spec.name);
-    bf::Simulator sim(*diagram, spec.simulation);
-    sim.add_observer(&csv);
-    const double t_end = spec.simulation.t_end;
-    sim.advance_to(1e-6 * t_end);  // the first step: buffers reach their size
-    const long long first = sim.major_steps();
-    const long long n = allocations_in([&] { sim.advance_to(t_end); });
-    EXPECT_EQ(n, 0) << n << " allocations in " << sim.major_steps() - first
-                    << " major steps after the first (BLOCKFLOW_ALLOC_BACKTRACE=1 prints where)";
-    EXPECT_EQ(sim.context().t, t_end);
-    csv.commit();
-    std::printf("%-50s %8lld major steps, %lld allocations after the first step\n", file.string().c_str(),
-                sim.major_steps() - first, n);
+    // Interpreted, and in compiled mode (docs/compiled.md; the compiler runs in the constructor).
+    for (const bool compiled : {false, true}) {
+      SCOPED_TRACE(compiled ? "compiled" : "interpreted");
+      bf::SimulationSettings settings = spec.simulation;
+      settings.compiled = compiled;
+      bf::CsvObserver csv(out / (spec.name + (compiled ? "_compiled" : "")));
+      bf::Simulator sim(*diagram, settings);
+      sim.add_observer(&csv);
+      const double t_end = spec.simulation.t_end;
+      sim.advance_to(1e-6 * t_end);  // the first step: buffers reach their size
+      const long long first = sim.major_steps();
+      const long long n = allocations_in([&] { sim.advance_to(t_end); });
+      EXPECT_EQ(n, 0) << n << " allocations in " << sim.major_steps() - first
+                      << " major steps after the first (BLOCKFLOW_ALLOC_BACKTRACE=1 prints where)";
+      EXPECT_EQ(sim.context().t, t_end);
+      csv.commit();
+      std::printf("%-50s %-11s %8lld major steps, %lld allocations after the first step\n", file.string().c_str(),
+                  compiled ? "compiled" : "interpreted", sim.major_steps() - first, n);
+    }
   }
   std::error_code ec;
   fs::remove_all(out, ec);
