@@ -22,13 +22,11 @@
 #include <string>
 
 #include "blockflow/params.h"
+#include "kernels/rtnn_kernel.h"
 
 namespace blockflow::blocks::rtnn {
 
-struct Shape {
-  int M = 1, N = 5, L = 1;
-  int weights() const { return N + N * M + L * N; }
-};
+// Shape (M inputs, N states, L outputs) is in kernels/rtnn_kernel.h.
 
 using Vec = Eigen::Map<Eigen::VectorXd>;
 using Mat = Eigen::Map<Eigen::MatrixXd>;
@@ -51,7 +49,7 @@ struct Net {
 };
 
 // Scratch for one forward and backward pass: Z (N), Y (L), E (L), δ (L), R (N), and a new
-// correction nJ, nB, nC (weights()) — the layout rtnn_kernels.h's PassScratch defines, which
+// correction nJ, nB, nC (weights()) — the layout kernels/rtnn_kernel.h's PassScratch defines, which
 // the blocks' work areas embed.
 struct Scratch {
   Scratch(double* p, const Shape& s);

@@ -15,63 +15,16 @@ namespace blockflow::blocks {
 // learnt) | 1 if it learnt, else 0 | Z (N) | Y (L) | E (L) | δ (L) | R (N) | the corrections
 // (weights()). output() reads the state and never writes it.
 namespace {
+// The kernel (kernels/rtnn_kernel.h) through the block's BlockContext, as a table pick_kernel
+// chooses from.
 template <class D>
-struct Layout {
-  explicit Layout(const D& dims) : d(dims) {}
-  D d;
-  // state
-  int X() const { return d.net_size(); }
-  int X1() const { return X() + d.N(); }
-  int X2() const { return X() + 2 * d.N(); }
-  int U1() const { return X() + 3 * d.N(); }
-  int U2() const { return U1() + d.M(); }
-  int w1() const { return U1() + 2 * d.M(); }
-  int Z1() const { return w1() + 1; }
-  int Y1() const { return Z1() + d.N(); }
-  int state_size() const { return Y1() + d.L(); }
-  // work
-  int learnt() const { return d.net_size(); }
-  rtnn::PassScratch<D> pass{d, learnt() + 1};
-  int work_size() const { return pass.end(); }
-};
-
-template <class D>
-struct ControllerKernel {
+struct Entry {
   static void output(const RtnnController::Learning& p, const BlockContext& ctx) {
-    const Layout<D> at{D(p.shape)};
-    const D& d = at.d;
-    const double* const xd = ctx.xd().data();
-    double* const wk = ctx.work().data();
-    const double w1 = xd[at.w1()];
-    wk[at.learnt()] = w1 > 0.0 ? 1.0 : 0.0;
-    if (w1 > 0.0) {
-      // The snapshot of hit k−1: forward at X(k−1), with C as it still is.
-      const double* e = ctx.in(1).data();
-      double* E = wk + at.pass.E();
-      for (int l = 0; l < d.L(); ++l) E[l] = (p.sign * w1) * e[l];
-      rtnn::learn_k(d, xd, wk, xd + at.Z1(), xd + at.Y1(), E, xd + at.X2(), xd + at.U2(), 1.0, p.eta, p.alpha,
-                    p.J_max, wk + at.pass.delta(), wk + at.pass.R(), wk + at.pass.nW());
-    }
-    const double* net = w1 > 0.0 ? wk : xd;  // the weights from now on
-    rtnn::forward_k(d, net, xd + at.X(), wk + at.pass.Z(), wk + at.pass.Y());
-    double* y = ctx.out(0).data();
-    for (int l = 0; l < d.L(); ++l) y[l] = wk[at.pass.Y() + l];
+    rtnn::ControllerKernel<D>::output(p, ctx.xd().data(), ctx.work().data(), rtnn::ContextIo{ctx});
   }
-
   static void update(const RtnnController::Learning& p, const BlockContext& ctx, Vector state) {
-    const Layout<D> at{D(p.shape)};
-    const D& d = at.d;
-    const double* const wk = ctx.work().data();
-    double* const xd = state.data();
-    if (wk[at.learnt()] != 0.0) std::copy_n(wk, d.net_size(), xd);  // the weights learnt at this hit
-    std::copy_n(xd + at.X1(), d.N(), xd + at.X2());
-    std::copy_n(xd + at.U1(), d.M(), xd + at.U2());
-    rtnn::advance_k(d, xd, xd + at.X(), xd + at.X1(), ctx.in(0).data(), xd + at.U1());
-    xd[at.w1()] = p.has_learn ? ctx.in_scalar(2) : 1.0;
-    std::copy_n(wk + at.pass.Z(), d.N(), xd + at.Z1());  // output()'s forward at X(k)
-    std::copy_n(wk + at.pass.Y(), d.L(), xd + at.Y1());
+    rtnn::ControllerKernel<D>::update(p, ctx.work().data(), state.data(), rtnn::ContextIo{ctx});
   }
-
   static constexpr RtnnController::Kernels value{&output, &update};
 };
 }  // namespace
@@ -81,11 +34,11 @@ RtnnController::RtnnController(const BlockConfig& config, double error_sign, boo
       learning_{np_.shape, np_.eta, np_.alpha, np_.J_max, error_sign * config.params.number("plant_sign"),
                 std::find(config.connected_inputs.begin(), config.connected_inputs.end(), "learn") !=
                     config.connected_inputs.end()},
-      kernels_(rtnn::pick_kernel<ControllerKernel>(np_.shape, specialised_kernels)) {
+      kernels_(rtnn::pick_kernel<Entry>(np_.shape, specialised_kernels)) {
   const double ps = config.params.number("plant_sign");
   if (ps != 1.0 && ps != -1.0) throw ParamError("plant_sign", "expected exactly +1 or -1, got " + nlohmann::json(ps).dump());
   const rtnn::Shape& s = np_.shape;
-  const Layout<rtnn::GenericDims> at{rtnn::GenericDims(s)};
+  const rtnn::ControllerLayout<rtnn::GenericDims> at{rtnn::GenericDims(s)};
   add_input("u", s.M);
   add_input("error", s.L);
   if (learning_.has_learn) add_input("learn", 1);
@@ -106,7 +59,7 @@ void RtnnController::output(const BlockContext& ctx) const { kernels_.output(lea
 
 void RtnnController::update(const BlockContext& ctx, Vector xd) const { kernels_.update(learning_, ctx, xd); }
 
-bool RtnnController::specialised() const { return kernels_.output != Kernels(ControllerKernel<rtnn::GenericDims>::value).output; }
+bool RtnnController::specialised() const { return kernels_.output != Kernels(Entry<rtnn::GenericDims>::value).output; }
 
 namespace {
 void register_controller(Registry& registry, const std::string& type, double error_sign, const std::string& role) {

@@ -33,12 +33,7 @@ class RtnnController final : public Block {
   bool specialised() const;  // runs a size-specialised copy
 
   // What the arithmetic reads, and the copy of it this block runs.
-  struct Learning {
-    rtnn::Shape shape;
-    double eta, alpha, J_max;
-    double sign;  // of the error in E: ±plant_sign
-    bool has_learn;
-  };
+  using Learning = rtnn::ControllerLearning;
   struct Kernels {
     void (*output)(const Learning&, const BlockContext&);
     void (*update)(const Learning&, const BlockContext&, Vector);

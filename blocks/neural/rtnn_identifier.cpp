@@ -15,92 +15,16 @@ namespace blockflow::blocks {
 // | X_f (N). output() reads the state and never writes it; update() copies the learnt net back
 // only when there is one.
 namespace {
+// The kernel (kernels/rtnn_kernel.h) through the block's BlockContext, as a table pick_kernel
+// chooses from.
 template <class D>
-struct Layout {
-  explicit Layout(const D& dims) : d(dims) {}
-  D d;
-  // state
-  int X() const { return d.net_size(); }
-  int X_prev() const { return X() + d.N(); }
-  int U_prev() const { return X() + 2 * d.N(); }
-  int state_size() const { return U_prev() + d.M(); }
-  // work
-  int X_hat() const { return d.net_size(); }
-  int learnt() const { return X_hat() + d.N(); }
-  rtnn::PassScratch<D> pass{d, learnt() + 1};
-  int Xf() const { return pass.end(); }
-  int work_size() const { return Xf() + d.N(); }
-};
-
-template <class D>
-struct IdentifierKernel {
+struct Entry {
   static void output(const RtnnIdentifier::Learning& p, const BlockContext& ctx) {
-    const Layout<D> at{D(p.shape)};
-    const D& d = at.d;
-    const int N = d.N(), M = d.M(), L = d.L();
-    const double* const xd = ctx.xd().data();
-    double* const wk = ctx.work().data();
-    double* const X_hat = wk + at.X_hat();
-    double* const Z = wk + at.pass.Z();
-    double* const Y = wk + at.pass.Y();
-    double* const E = wk + at.pass.E();
-    double* const R = wk + at.pass.R();
-
-    const double* T = ctx.in(1).data();
-    const double w = p.has_learn ? ctx.in_scalar(2) : 1.0;
-    rtnn::forward_k(d, xd, xd + at.X(), Z, Y);
-    double* const prediction = ctx.out(4).data();
-    for (int l = 0; l < L; ++l) prediction[l] = Y[l];  // ŷ(k|k−1), before this hit's correction
-    for (int l = 0; l < L; ++l) E[l] = T[l] - Y[l];
-    wk[at.learnt()] = w > 0.0 ? 1.0 : 0.0;
-    if (w > 0.0)  // R (for the correction) unweighted, the corrections times w
-      rtnn::learn_k(d, xd, wk, Z, Y, E, xd + at.X_prev(), xd + at.U_prev(), w, p.eta, p.alpha, p.J_max,
-                    wk + at.pass.delta(), R, wk + at.pass.nW());
-    else
-      rtnn::backprop_state_k(d, xd, Z, Y, E, wk + at.pass.delta(), R);
-    const double* const net = w > 0.0 ? wk : xd;  // the weights from now on
-    const double* const X = xd + at.X();
-    for (int n = 0; n < N; ++n) X_hat[n] = X[n] + p.eta_x * R[n];  // X̂(k)
-    rtnn::forward_k(d, net, X_hat, Z, Y);
-    double* const y = ctx.out(0).data();
-    for (int l = 0; l < L; ++l) y[l] = Y[l];
-    double* const x = ctx.out(1).data();
-    for (int n = 0; n < N; ++n) x[n] = X_hat[n];
-    if (!p.predicts) return;  // nothing reads g or vf (the direct scheme): N tanh fewer per hit
-    double* const g = ctx.out(2).data();
-    double* const vf = ctx.out(3).data();
-    // Xf = J ⊙ X̂; vf = C f(Xf); g = C diag(f'(Xf)) B, f = tanh (tangent) or the identity (linear).
-    const double* const J = net;
-    const double* const B = net + d.B();
-    const double* const C = net + d.C();
-    double* const Xf = wk + at.Xf();
-    for (int n = 0; n < N; ++n) Xf[n] = J[n] * X_hat[n];
-    if (!p.linear_prediction)
-      for (int n = 0; n < N; ++n) Xf[n] = std::tanh(Xf[n]);
-    for (int l = 0; l < L; ++l) {
-      double acc = 0.0;
-      for (int n = 0; n < N; ++n) acc += C[l + L * n] * Xf[n];
-      vf[l] = acc;
-    }
-    for (int n = 0; n < N; ++n) Xf[n] = p.linear_prediction ? 1.0 : 1.0 - Xf[n] * Xf[n];
-    for (int m = 0; m < M; ++m)
-      for (int l = 0; l < L; ++l) {
-        double sum = 0.0;
-        for (int n = 0; n < N; ++n) sum += C[l + L * n] * Xf[n] * B[n + N * m];
-        g[l + L * m] = sum;
-      }
+    rtnn::IdentifierKernel<D>::output(p, ctx.xd().data(), ctx.work().data(), rtnn::ContextIo{ctx});
   }
-
   static void update(const RtnnIdentifier::Learning& p, const BlockContext& ctx, Vector state) {
-    const Layout<D> at{D(p.shape)};
-    const D& d = at.d;
-    const double* const wk = ctx.work().data();
-    double* const xd = state.data();
-    if (wk[at.learnt()] != 0.0) std::copy_n(wk, d.net_size(), xd);  // the weights learnt at this hit
-    std::copy_n(wk + at.X_hat(), d.N(), xd + at.X());                 // X = X̂(k)
-    rtnn::advance_k(d, xd, xd + at.X(), xd + at.X_prev(), ctx.in(0).data(), xd + at.U_prev());
+    rtnn::IdentifierKernel<D>::update(p, ctx.work().data(), state.data(), rtnn::ContextIo{ctx});
   }
-
   static constexpr RtnnIdentifier::Kernels value{&output, &update};
 };
 }  // namespace
@@ -116,9 +40,9 @@ RtnnIdentifier::RtnnIdentifier(const BlockConfig& config, bool specialised_kerne
                 std::find(config.connected_inputs.begin(), config.connected_inputs.end(), "learn") !=
                     config.connected_inputs.end(),
                 config.output_connected("g") || config.output_connected("vf")},
-      kernels_(rtnn::pick_kernel<IdentifierKernel>(np_.shape, specialised_kernels)) {
+      kernels_(rtnn::pick_kernel<Entry>(np_.shape, specialised_kernels)) {
   const rtnn::Shape& s = np_.shape;
-  const Layout<rtnn::GenericDims> at{rtnn::GenericDims(s)};
+  const rtnn::IdentifierLayout<rtnn::GenericDims> at{rtnn::GenericDims(s)};
   add_input("u", s.M);
   add_input("target", s.L);
   if (learning_.has_learn) add_input("learn", 1);
@@ -142,7 +66,7 @@ void RtnnIdentifier::output(const BlockContext& ctx) const { kernels_.output(lea
 
 void RtnnIdentifier::update(const BlockContext& ctx, Vector xd) const { kernels_.update(learning_, ctx, xd); }
 
-bool RtnnIdentifier::specialised() const { return kernels_.output != Kernels(IdentifierKernel<rtnn::GenericDims>::value).output; }
+bool RtnnIdentifier::specialised() const { return kernels_.output != Kernels(Entry<rtnn::GenericDims>::value).output; }
 
 void register_rtnn_identifier(Registry& registry) {
   BlockTypeInfo info;

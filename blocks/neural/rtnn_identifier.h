@@ -36,13 +36,7 @@ class RtnnIdentifier final : public Block {
   bool specialised() const;  // runs a size-specialised copy
 
   // What the arithmetic reads, and the copy of it this block runs.
-  struct Learning {
-    rtnn::Shape shape;
-    double eta, alpha, J_max, eta_x;
-    bool linear_prediction;
-    bool has_learn;
-    bool predicts;  // g or vf connected: the prediction's terms are computed only then
-  };
+  using Learning = rtnn::IdentifierLearning;
   struct Kernels {
     void (*output)(const Learning&, const BlockContext&);
     void (*update)(const Learning&, const BlockContext&, Vector);
