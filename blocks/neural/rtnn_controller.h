@@ -30,6 +30,7 @@ class RtnnController final : public Block {
   void initialize(Vector x0, Vector xd0) const override;
   void output(const BlockContext& ctx) const override;
   void update(const BlockContext& ctx, Vector xd) const override;
+  bool emit_code(CodePhase phase, CodeWriter& w) const override;
   bool specialised() const;  // runs a size-specialised copy
 
   // What the arithmetic reads, and the copy of it this block runs.

@@ -127,11 +127,10 @@ TEST(Compiled, the_paper_plant_is_compiled_whole) {
   EXPECT_TRUE(sim.compiled_info().on);
   EXPECT_GT(sim.compiled_info().between_own, 0);
   EXPECT_EQ(sim.compiled_info().between_interface, 0);
-  // At a tick: 37 outputs and 10 updates (six networks, three mse, the backlash). The networks'
-  // and the fuzzifiers' go through their interface (6 + 2 outputs, 6 updates), the rest is the
-  // blocks' own code.
+  // At a tick: 37 outputs and 10 updates (six networks, three mse, the backlash), all the
+  // blocks' own code but the two fuzzifiers' outputs, which go through their interface.
   EXPECT_EQ(sim.compiled_info().tick_own + sim.compiled_info().tick_interface, 37 + 10);
-  EXPECT_EQ(sim.compiled_info().tick_interface, 6 + 2 + 6);
+  EXPECT_EQ(sim.compiled_info().tick_interface, 2);
 }
 
 // A continuous loop through blocks with code (sum, gain, integrator, saturation) and without

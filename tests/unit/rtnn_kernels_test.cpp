@@ -4,6 +4,7 @@
 // recorded value to the bit, for every specialised size and for the paper's Fig. 1 and Fig. 2.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -189,6 +190,28 @@ TEST(RtnnKernels, EverySpecialisedSizeComputesWhatTheGenericCopyDoes) {
         const int at = r.diagram->layout(b).xd_offset, weights = N + N * M + N;  // J, B, C (L = 1)
         EXPECT_NE(r.initial.xd.segment(at, weights), r.final.xd.segment(at, weights)) << id << " did not learn";
       }
+  }
+}
+
+// Compiled mode (docs/compiled.md) writes every network into its code with its sizes as
+// constants, also the sizes the blocks run generically (N = 9 > kMaxSpecialisedN; M = N = 3 in
+// the feedback controller) and the _generic copies: the same numbers to the bit as the blocks.
+TEST(RtnnKernels, CompiledModeComputesWhatTheBlocksDo) {
+  for (int N : {3, 9}) {
+    SCOPED_TRACE("N = " + std::to_string(N));
+    nlohmann::json doc = side_by_side(N);
+    const Ran a = run_with(doc);
+    doc["simulation"]["compiled"] = true;
+    const Ran b = run_with(doc);
+    const auto& x = a.recorder.trace("log");
+    const auto& y = b.recorder.trace("log");
+    ASSERT_EQ(x.rows.size(), y.rows.size());
+    ASSERT_GT(x.rows.size(), 0u);
+    for (std::size_t r = 0; r < x.rows.size(); ++r)
+      ASSERT_EQ(0, std::memcmp(x.rows[r].data(), y.rows[r].data(), x.rows[r].size() * sizeof(double)))
+          << "row " << r << " at t = " << x.t[r];
+    ASSERT_EQ(a.final.xd.size(), b.final.xd.size());
+    EXPECT_EQ(0, std::memcmp(a.final.xd.data(), b.final.xd.data(), a.final.xd.size() * sizeof(double)));
   }
 }
 
