@@ -13,6 +13,9 @@
 #include "blockflow/errors.h"
 #include "neural/rtnn_kernels.h"
 
+#include "blockflow/codegen.h"
+#include "kernel_texts.h"
+
 namespace blockflow::blocks::rtnn {
 
 // The arithmetic is in rtnn_kernels.h, as templates over the sizes; these entry points run its
@@ -214,6 +217,27 @@ void load(Net& net, const Shape& shape, const std::string& reference, const std:
   net.dJ.setZero();
   net.dB.setZero();
   net.dC.setZero();
+}
+
+
+void emit_kernel_call(CodeWriter& w, bool output, const char* kernel, const Shape& s, const char* learning_type,
+                      const std::string& learning, int inputs, int outputs) {
+  w.prelude("kernels/rtnn_kernel.h", kernel_text::rtnn_kernel);
+  const std::string ns = "blockflow::blocks::rtnn::";
+  const std::string dims = ns + "Dims<" + std::to_string(s.N) + ", " + std::to_string(s.M) + ", " + std::to_string(s.L) + ">";
+  std::string io = ns + "PtrIo{{";
+  for (int i = 0; i < 3; ++i) io += (i ? ", " : "") + (i < inputs ? "&" + w.in(i) : std::string("nullptr"));
+  io += "}, {";
+  for (int o = 0; o < 5; ++o) io += (o ? ", " : "") + (o < outputs ? "&" + w.out(o) : std::string("nullptr"));
+  io += "}}";
+  w.line("{");
+  w.line("  static constexpr " + ns + learning_type + " p = " + learning + ";");
+  w.line("  const " + ns + "PtrIo io = " + io + ";");
+  if (output)
+    w.line("  " + ns + kernel + "<" + dims + ">::output(p, &" + w.xd(0) + ", &" + w.work(0) + ", io);");
+  else
+    w.line("  " + ns + kernel + "<" + dims + ">::update(p, &" + w.work(0) + ", &" + w.xd(0) + ", io);");
+  w.line("}");
 }
 
 }  // namespace blockflow::blocks::rtnn

@@ -5,7 +5,6 @@
 
 #include "blockflow/codegen.h"
 #include "builtin_blocks.h"
-#include "kernel_texts.h"
 #include "neural/rtnn_kernels.h"
 
 namespace blockflow::blocks {
@@ -68,28 +67,13 @@ bool RtnnController::specialised() const { return kernels_.output != Kernels(Ent
 // generic one does to the bit.
 bool RtnnController::emit_code(CodePhase phase, CodeWriter& w) const {
   if (phase == CodePhase::Derivatives) return false;
-  w.prelude("kernels/rtnn_kernel.h", kernel_text::rtnn_kernel);
   const rtnn::Shape& s = learning_.shape;
   const Learning& p = learning_;
   const auto n = [](double v) { return CodeWriter::number(v); };
-  const std::string dims =
-      "blockflow::blocks::rtnn::Dims<" + std::to_string(s.N) + ", " + std::to_string(s.M) + ", " + std::to_string(s.L) + ">";
-  const std::string learning = "blockflow::blocks::rtnn::ControllerLearning{{" + std::to_string(s.M) + ", " + std::to_string(s.N) + ", " +
+  rtnn::emit_kernel_call(w, phase == CodePhase::Output, "ControllerKernel", s, "ControllerLearning",
+                         "{{" + std::to_string(s.M) + ", " + std::to_string(s.N) + ", " +
                           std::to_string(s.L) + "}, " + n(p.eta) + ", " + n(p.alpha) + ", " + n(p.J_max) + ", " + n(p.sign) + ", " +
-                          (p.has_learn ? "true" : "false") + "}";
-  std::string io = "blockflow::blocks::rtnn::PtrIo{{";
-  for (int i = 0; i < 3; ++i) io += (i ? ", " : "") + (i < num_inputs() ? "&" + w.in(i) : std::string("nullptr"));
-  io += "}, {";
-  for (int o = 0; o < 5; ++o) io += (o ? ", " : "") + (o < 1 ? "&" + w.out(o) : std::string("nullptr"));
-  io += "}}";
-  w.line("{");
-  w.line("  static constexpr " + learning.substr(0, learning.find('{')) + " p = " + learning + ";");
-  w.line("  const blockflow::blocks::rtnn::PtrIo io = " + io + ";");
-  if (phase == CodePhase::Output)
-    w.line("  blockflow::blocks::rtnn::ControllerKernel<" + dims + ">::output(p, &" + w.xd(0) + ", &" + w.work(0) + ", io);");
-  else
-    w.line("  blockflow::blocks::rtnn::ControllerKernel<" + dims + ">::update(p, &" + w.work(0) + ", &" + w.xd(0) + ", io);");
-  w.line("}");
+                          (p.has_learn ? "true" : "false") + "}", num_inputs(), 1);
   return true;
 }
 

@@ -2,6 +2,7 @@
 // The RTNN kernels (kernels/rtnn_kernel.h: the arithmetic over the network's sizes, and the
 // identifier's and controllers' steps) as the blocks run them: through a BlockContext, in a copy
 // compiled for the network's size when there is one.
+#include <string>
 #include <type_traits>
 #include <utility>
 
@@ -10,6 +11,13 @@
 #include "neural/rtnn.h"
 
 namespace blockflow::blocks::rtnn {
+
+// Compiled mode (docs/compiled.md): a network block's output or update as a call of its kernel
+// in the generated code, `kernel` ("IdentifierKernel" or "ControllerKernel") at the block's sizes,
+// with its Learning written as `learning` (a braced initializer of `learning_type`) and its first
+// `inputs` and `outputs` ports.
+void emit_kernel_call(CodeWriter& w, bool output, const char* kernel, const Shape& s, const char* learning_type,
+                      const std::string& learning, int inputs, int outputs);
 
 // A kernel's Io over a BlockContext: port p's first value, looked up when the kernel asks.
 struct ContextIo {
