@@ -59,6 +59,13 @@ awk -F, 'NR > 1 {
 END { if (rows != 20) { printf "expected 20 rows (t = 0, 0.1, ..., 1.9), got %d\n", rows; bad = 1 } exit bad }' "$csv" ||
   fail "the friction wheel does not follow the closed form"
 
+# Compiled mode from the installed blockflow (docs/compiled.md): the generated code needs no
+# header of the source tree, the plugin's blocks run through their interface, the trace is the
+# same to the byte.
+"$prefix/bin/blockflow" run example/wheel.json --set simulation.compiled=true --out "$work/out_compiled" -q ||
+  fail "compiled run"
+cmp "$csv" "$work/out_compiled/log.csv" || fail "compiled mode changed the wheel's trace"
+
 # docs/plugins.md, "Write your first block", steps 1-4, word for word in an empty folder: every
 # ```sh block in order (one shell, so `cd` carries over); the last one is expected to fail with
 # the error block the guide shows, and the run must write the CSV the guide shows.
