@@ -153,6 +153,13 @@ GeneratedSource generate_steps(const StepsPlan& plan, const Block** emitting) {
   }
   for (const CodeCall& c : plan.between_updates) major << take(emit(c, CodePhase::Update, false, emitting), c, "update");
   for (int r : plan.between_recorders) major << "    env->record(env, " << r << ", t);\n";
+  // An observer, or the progress callback, may have written the Context's state
+  // (Simulator::mutable_context): the steps go on from it, as the interpreted loop's do.
+  const char* reload = "for (long i = 0; i < bf_nx; ++i) bf_x[i] = bf_xs[i];";
+  if (!plan.between_recorders.empty()) major << "    " << reload << "\n";
+  major << "    ++env->major_steps;\n"
+        << "    if ((env->major_steps & 4095) == 0) { env->progress(env, t); " << reload << " }  // every 4096\n"
+        << "    if (env->stop->load(std::memory_order_relaxed)) return blockflow::compiled::kStopped;\n";
   // The major step at which every rate hits: every non-constant block's output, one check over
   // all of them, the updates, the recorders (the interpreted loop's order).
   std::ostringstream tick;
@@ -219,6 +226,7 @@ GeneratedSource generate_steps(const StepsPlan& plan, const Block** emitting) {
     src << "    for (long i = 0; i < bf_nx; ++i) bf_xs[i] = bf_x[i];\n";
   }
   src << "    if (bf_k == bf_p.n) break;  // the interval's end: the Simulator's\n"
+      << "    ++env->steps;\n"
       << "    const double t = bf_p.time(bf_k);\n";
   if (nx > 0)
     src << "    if (blockflow::compiled::any_nonfinite(bf_x, bf_nx)) { env->failed_t = t; env->failed_step = bf_k; "

@@ -270,6 +270,8 @@ void Simulator::compile_steps() {
   env_.simulator = this;
   env_.call = &Simulator::compiled_call;
   env_.record = &Simulator::compiled_record;
+  env_.progress = &Simulator::compiled_progress;
+  env_.stop = &stop_requested_;
 }
 
 // A block without code of its own, or whose code found an error, called from the compiled code
@@ -306,18 +308,31 @@ void Simulator::compiled_call(compiled::Env* env, int call, int b, double t, con
   s.current_block_ = nullptr;
 }
 
+// A recorder between hits: the observers see the Simulator as the interpreted loop has it then.
 void Simulator::compiled_record(compiled::Env* env, int recorder, double t) {
   Simulator& s = *static_cast<Simulator*>(env->simulator);
   s.context_.t = t;
+  s.steps_ = env->steps;
+  s.major_steps_ = env->major_steps;
   s.record(recorder);
+}
+
+void Simulator::compiled_progress(compiled::Env* env, double t) {
+  Simulator& s = *static_cast<Simulator*>(env->simulator);
+  s.steps_ = env->steps;
+  s.major_steps_ = env->major_steps;
+  if (s.progress_ && (s.major_steps_ >> 12) != s.progress_mark_) {
+    s.progress_mark_ = s.major_steps_ >> 12;
+    s.progress_(t);
+  }
 }
 
 // Steps 1 .. n of the plan to target.t taken by the compiled code, with the major steps
 // between them; the last major step (at target.t) is left to advance. Those major steps need
 // none of major_step()'s rate bookkeeping: no rate hits inside the interval (its end is the next
-// hit), and major_step() recounts the hits at the interval's end. NotTaken when the plan is
-// one step: the solver takes it. In chunks of at most 1024 steps, so that a long interval (a
-// continuous diagram without discrete rates) still sees request_stop and shows its progress.
+// hit), and major_step() recounts the hits at the interval's end. The generated code keeps the
+// step counts, shows the progress and sees a stop request as the interpreted loop does. NotTaken
+// when the plan is one step: the solver takes it.
 Simulator::CompiledSteps Simulator::compiled_steps(const Target& target) {
   const compiled::Plan plan = compiled::make_plan(context_.t, target.t, inv_max_step_);
   if (plan.n < 2) return CompiledSteps::NotTaken;
@@ -326,36 +341,34 @@ Simulator::CompiledSteps Simulator::compiled_steps(const Target& target) {
   env_.xd = context_.xd.data();
   env_.work = context_.work.data();
   env_.stages = compiled_stages_.data();
-  constexpr long long kChunk = 1024;
-  for (long long k = 1; k <= plan.n;) {
-    const long long last = std::min(plan.n, k + kChunk - 1);
-    const int status = compiled_fn_(&env_, &plan, k, last);
-    if (status != compiled::kOk) {
-      steps_ += env_.failed_step - k + 1;
-      major_steps_ += env_.failed_step - k;
+  env_.steps = steps_;
+  env_.major_steps = major_steps_;
+  context_.at_tick = false;  // as at every major step between hits
+  int status = compiled::kOk;
+  try {
+    status = compiled_fn_(&env_, &plan, 1, plan.n);
+  } catch (...) {
+    steps_ = env_.steps;  // the steps before the failing call
+    major_steps_ = env_.major_steps;
+    throw;
+  }
+  steps_ = env_.steps;
+  major_steps_ = env_.major_steps;
+  short_steps_ = 0;  // each step of a plan of two or more is at least max_step / 2 long
+  switch (status) {
+    case compiled::kOk:
+      context_.t = plan.time(plan.n - 1);
+      return CompiledSteps::Taken;
+    case compiled::kStopped:
+      context_.t = env_.t;  // the major step after which the stop was seen
+      stopped_ = true;
+      return CompiledSteps::Stopped;
+    default:
       context_.t = env_.failed_t;
-      context_.at_tick = false;
       if (status == compiled::kNonfiniteState) report_nonfinite_state();
       report_nonfinite(calls_[env_.failed_block]);
       throw RunError("run.failed", "compiled code returned status " + std::to_string(status));  // not reached
-    }
-    const long long majors = std::min(last, plan.n - 1) - k + 1;  // step n's is advance's
-    steps_ += majors;
-    major_steps_ += majors;
-    context_.t = plan.time(std::min(last, plan.n - 1));
-    context_.at_tick = false;
-    short_steps_ = 0;  // each step of a plan of two or more is at least max_step / 2 long
-    if (progress_ && (major_steps_ >> 12) != progress_mark_) {
-      progress_mark_ = major_steps_ >> 12;
-      progress_(context_.t);
-    }
-    if (last < plan.n && stop_requested_.load(std::memory_order_relaxed)) {
-      stopped_ = true;
-      return CompiledSteps::Stopped;
-    }
-    k = last + 1;
   }
-  return CompiledSteps::Taken;
 }
 
 Simulator::~Simulator() = default;
@@ -563,6 +576,8 @@ void Simulator::major_step() {
       env_.xd = xd;
       env_.work = work;
       env_.t = t;  // a failure's time (Simulator::compiled_call)
+      env_.steps = steps_;  // what a recorder's observers read (Simulator::compiled_record)
+      env_.major_steps = major_steps_;
       int status = compiled::kOk;
       try {
         status = compiled_tick_(&env_, t);

@@ -83,6 +83,7 @@ struct Failure {
   std::string id, message;
   double t = 0.0;
   std::size_t rows = 0;
+  long long steps = 0, major_steps = 0;
 };
 // Runs a diagram of the faulty registry for 1 s with `solver` in steps of at most `max_step`:
 // the RunError it stopped with (id and message empty when it completed), the time reached and
@@ -106,6 +107,8 @@ Failure run_text(const std::string& text, const std::string& solver = "rk4", dou
   }
   f.t = sim.context().t;
   f.rows = rec.trace("s").t.size();
+  f.steps = sim.steps();
+  f.major_steps = sim.major_steps();
   return f;
 }
 Failure run_to_failure(const std::string& where, bool plain) {
@@ -128,6 +131,8 @@ TEST(BlockFailure, CompiledModeFailsAsTheInterpretedLoopDoes) {
       EXPECT_EQ(b.message, a.message);
       EXPECT_EQ(b.t, a.t);
       EXPECT_EQ(b.rows, a.rows);
+      EXPECT_EQ(b.steps, a.steps);
+      EXPECT_EQ(b.major_steps, a.major_steps);
     }
   }
 }

@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <sstream>
+#include <utility>
 
 #include "blockflow/diagram_builder.h"
 #include "blockflow/diagram_spec.h"
@@ -226,6 +228,77 @@ TEST(Compiled, a_discrete_diagram_runs_its_ticks_compiled) {
   EXPECT_EQ(info.between_own + info.between_interface, 0);
   EXPECT_GT(info.tick_own, 0);
   EXPECT_EQ(info.tick_interface, 0);
+}
+
+// What an observer sees at each record, and does: the Context (time, tick, state), the step
+// counts, the progress callback; one that halves the motor's current once, and one that asks
+// the run to stop. Both modes, line for line. A continuous scope records at every step between
+// the ticks, a 0.01 s one at the ticks.
+struct Watcher : bf::Observer {
+  bf::Simulator* sim = nullptr;
+  double mutate_at = -1.0;
+  long long stop_after = -1, records = 0;
+  std::vector<std::string> lines;
+  void on_record(int r, double t, std::span<const double> row) override {
+    const bf::Context& c = sim->context();
+    std::ostringstream o;
+    o.precision(17);
+    o << r << " " << t << " " << c.t << " " << c.at_tick << " " << c.tick << " " << sim->steps() << " "
+      << sim->major_steps() << " |";
+    for (int i = 0; i < c.x.size(); ++i) o << " " << c.x[i];
+    for (double v : row) o << " " << v;
+    lines.push_back(o.str());
+    if (mutate_at >= 0.0 && t >= mutate_at) {
+      sim->mutable_context().x[0] *= 0.5;
+      mutate_at = -1.0;
+    }
+    if (stop_after >= 0 && ++records >= stop_after) sim->request_stop();
+  }
+};
+
+std::vector<std::string> watch(bool compiled, double mutate_at, long long stop_after) {
+  const auto d = bf::testing::build_json(R"({"blockflow": 1, "name": "watched",
+    "simulation": {"t_end": 5.0, "max_step": 0.001},
+    "blocks": [{"id": "v", "type": "sine", "params": {"amplitude": 20, "frequency": 2}},
+               {"id": "hold", "type": "zero_order_hold", "params": {"period": 0.01}},
+               {"id": "m", "type": "dc_motor"}, {"id": "g", "type": "backlash"},
+               {"id": "fast", "type": "scope"}, {"id": "slow", "type": "scope", "params": {"period": 0.01}}],
+    "connections": [{"from": "v.y", "to": "hold.u"}, {"from": "hold.y", "to": "m.voltage"}, {"from": "m.theta", "to": "g.u"},
+                    {"from": "g.y", "to": "fast.u1"}, {"from": "m.current", "to": "slow.u1"}]})");
+  bf::SimulationSettings s;
+  s.t_end = 5.0;
+  s.max_step = 0.001;
+  s.compiled = compiled;
+  bf::Simulator sim(*d, s);
+  Watcher w;
+  w.sim = &sim;
+  w.mutate_at = mutate_at;
+  w.stop_after = stop_after;
+  sim.add_observer(&w);
+  sim.set_progress_callback([&](double t) {
+    std::ostringstream o;
+    o.precision(17);
+    o << "progress " << t << " " << sim.major_steps();
+    w.lines.push_back(o.str());
+  });
+  sim.advance_to(0.0123);  // in pieces, one ending inside an interval
+  sim.advance_to(2.5);
+  sim.run();
+  std::ostringstream o;
+  o << "end " << sim.context().t << " " << sim.steps() << " " << sim.major_steps() << " " << sim.stopped();
+  w.lines.push_back(o.str());
+  return w.lines;
+}
+
+TEST(Compiled, observers_see_and_do_what_they_do_interpreted) {
+  for (const auto& [mutate_at, stop_after] : {std::pair<double, long long>{-1.0, -1}, {0.1234, -1}, {-1.0, 777}}) {
+    SCOPED_TRACE("mutate at " + std::to_string(mutate_at) + ", stop after " + std::to_string(stop_after) + " records");
+    const auto a = watch(false, mutate_at, stop_after);
+    const auto b = watch(true, mutate_at, stop_after);
+    ASSERT_EQ(a.size(), b.size());
+    EXPECT_GT(a.size(), stop_after < 0 ? 5000u : 700u);
+    for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(b[i], a[i]) << "line " << i;
+  }
 }
 
 TEST(Compiled, dopri45_is_refused_at_simulation_compiled) {

@@ -6,6 +6,7 @@
 //
 // Self-contained on purpose (the standard library only): the engine embeds this file's text in
 // the source it generates, so that compiling a diagram needs no header from the build tree.
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -114,17 +115,24 @@ struct Env {
   void (*call)(Env* env, int call, int block, double t, const double* x, double* xdot) = nullptr;
   // Recorder r hands its values to the observers at time t.
   void (*record)(Env* env, int recorder, double t) = nullptr;
+  // The Simulator's counts as the interpreted loop keeps them (Simulator::steps, major_steps),
+  // carried on by the generated steps; the progress display every 4096 major steps; the stop
+  // request, seen after every major step.
+  long long steps = 0, major_steps = 0;
+  void (*progress)(Env* env, double t) = nullptr;
+  const std::atomic<bool>* stop = nullptr;
   // Set when the function returns kNonfiniteState or kNonfiniteOutput: where, and when.
   int failed_block = -1;
   double failed_t = 0.0;
   long long failed_step = 0;
 };
 
-enum Status : int { kOk = 0, kNonfiniteState = 1, kNonfiniteOutput = 2 };
+enum Status : int { kOk = 0, kNonfiniteState = 1, kNonfiniteOutput = 2, kStopped = 3 };
 
 // The generated entry point: steps k_begin .. k_end (1 <= k_begin <= k_end <= plan.n) of the
-// plan, each followed, when below plan.n, by the major step between hits. After step plan.n
-// the Simulator takes over (the interval's end: a hit, a time event or t_stop).
+// plan, each followed, when below plan.n, by the major step between hits; kStopped after the
+// major step at which a stop was requested. After step plan.n the Simulator takes over (the
+// interval's end: a hit, a time event or t_stop).
 using StepsFn = int (*)(Env* env, const Plan* plan, long long k_begin, long long k_end);
 inline constexpr const char* kStepsSymbol = "blockflow_compiled_steps";
 // The second: the major step at time t at which every discrete rate hits (the Simulator has

@@ -115,6 +115,7 @@ class Simulator {
   void compile_steps();                                // the constructor's, when settings.compiled
   static void compiled_call(compiled::Env* env, int call, int block, double t, const double* x, double* xdot);
   static void compiled_record(compiled::Env* env, int recorder, double t);
+  static void compiled_progress(compiled::Env* env, double t);
   [[noreturn]] void report_nonfinite_state() const;    // the state holds a NaN or infinity
   // The end of an interval: a discrete hit (tick), a block's time event, or t_stop.
   struct Target {
