@@ -18,8 +18,11 @@ namespace blockflow::blocks {
 namespace {
 // The kernel (kernels/rtnn_kernel.h) through the block's BlockContext, as a table pick_kernel
 // chooses from.
+// Named after the block, not a name both blocks' files use: pick_kernel<Entry> instantiated in
+// two files with two anonymous-namespace Entry templates mangles alike, and an unoptimised
+// build (the sanitizers') linked one file's instantiation into both blocks.
 template <class D>
-struct Entry {
+struct ControllerEntry {
   static void output(const RtnnController::Learning& p, const BlockContext& ctx) {
     rtnn::ControllerKernel<D>::output(p, ctx.xd().data(), ctx.work().data(), rtnn::ContextIo{ctx});
   }
@@ -35,7 +38,7 @@ RtnnController::RtnnController(const BlockConfig& config, double error_sign, boo
       learning_{np_.shape, np_.eta, np_.alpha, np_.J_max, error_sign * config.params.number("plant_sign"),
                 std::find(config.connected_inputs.begin(), config.connected_inputs.end(), "learn") !=
                     config.connected_inputs.end()},
-      kernels_(rtnn::pick_kernel<Entry>(np_.shape, specialised_kernels)) {
+      kernels_(rtnn::pick_kernel<ControllerEntry>(np_.shape, specialised_kernels)) {
   const double ps = config.params.number("plant_sign");
   if (ps != 1.0 && ps != -1.0) throw ParamError("plant_sign", "expected exactly +1 or -1, got " + nlohmann::json(ps).dump());
   const rtnn::Shape& s = np_.shape;
@@ -60,7 +63,7 @@ void RtnnController::output(const BlockContext& ctx) const { kernels_.output(lea
 
 void RtnnController::update(const BlockContext& ctx, Vector xd) const { kernels_.update(learning_, ctx, xd); }
 
-bool RtnnController::specialised() const { return kernels_.output != Kernels(Entry<rtnn::GenericDims>::value).output; }
+bool RtnnController::specialised() const { return kernels_.output != Kernels(ControllerEntry<rtnn::GenericDims>::value).output; }
 
 // Compiled mode: the same kernel (kernels/rtnn_kernel.h) with the sizes and the learning
 // constants written in; any size runs the copy compiled for it, which computes what the

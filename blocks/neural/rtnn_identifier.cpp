@@ -18,8 +18,11 @@ namespace blockflow::blocks {
 namespace {
 // The kernel (kernels/rtnn_kernel.h) through the block's BlockContext, as a table pick_kernel
 // chooses from.
+// Named after the block, not a name both blocks' files use: pick_kernel<Entry> instantiated in
+// two files with two anonymous-namespace Entry templates mangles alike, and an unoptimised
+// build (the sanitizers') linked one file's instantiation into both blocks.
 template <class D>
-struct Entry {
+struct IdentifierEntry {
   static void output(const RtnnIdentifier::Learning& p, const BlockContext& ctx) {
     rtnn::IdentifierKernel<D>::output(p, ctx.xd().data(), ctx.work().data(), rtnn::ContextIo{ctx});
   }
@@ -41,7 +44,7 @@ RtnnIdentifier::RtnnIdentifier(const BlockConfig& config, bool specialised_kerne
                 std::find(config.connected_inputs.begin(), config.connected_inputs.end(), "learn") !=
                     config.connected_inputs.end(),
                 config.output_connected("g") || config.output_connected("vf")},
-      kernels_(rtnn::pick_kernel<Entry>(np_.shape, specialised_kernels)) {
+      kernels_(rtnn::pick_kernel<IdentifierEntry>(np_.shape, specialised_kernels)) {
   const rtnn::Shape& s = np_.shape;
   const rtnn::IdentifierLayout<rtnn::GenericDims> at{rtnn::GenericDims(s)};
   add_input("u", s.M);
@@ -67,7 +70,7 @@ void RtnnIdentifier::output(const BlockContext& ctx) const { kernels_.output(lea
 
 void RtnnIdentifier::update(const BlockContext& ctx, Vector xd) const { kernels_.update(learning_, ctx, xd); }
 
-bool RtnnIdentifier::specialised() const { return kernels_.output != Kernels(Entry<rtnn::GenericDims>::value).output; }
+bool RtnnIdentifier::specialised() const { return kernels_.output != Kernels(IdentifierEntry<rtnn::GenericDims>::value).output; }
 
 // Compiled mode: the same kernel (kernels/rtnn_kernel.h) with the sizes and the learning
 // constants written in; any size runs the copy compiled for it, which computes what the
