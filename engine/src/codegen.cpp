@@ -149,7 +149,7 @@ GeneratedSource generate_steps(const StepsPlan& plan, const Block** emitting) {
     major << take(emit(c, CodePhase::Output, false, emitting), c, "output");
     if (c.outputs_end > c.outputs_begin)
       major << "    if (blockflow::compiled::any_nonfinite(s + " << c.outputs_begin << ", " << (c.outputs_end - c.outputs_begin)
-            << ")) { env->failed_block = " << c.index << "; env->failed_t = t; env->failed_step = bf_k; return blockflow::compiled::kNonfiniteOutput; }\n";
+            << ")) { env->failed_block = " << c.index << "; env->failed_t = t; return blockflow::compiled::kNonfiniteOutput; }\n";
   }
   for (const CodeCall& c : plan.between_updates) major << take(emit(c, CodePhase::Update, false, emitting), c, "update");
   for (int r : plan.between_recorders) major << "    env->record(env, " << r << ", t);\n";
@@ -229,7 +229,7 @@ GeneratedSource generate_steps(const StepsPlan& plan, const Block** emitting) {
       << "    ++env->steps;\n"
       << "    const double t = bf_p.time(bf_k);\n";
   if (nx > 0)
-    src << "    if (blockflow::compiled::any_nonfinite(bf_x, bf_nx)) { env->failed_t = t; env->failed_step = bf_k; "
+    src << "    if (blockflow::compiled::any_nonfinite(bf_x, bf_nx)) { env->failed_t = t; "
            "return blockflow::compiled::kNonfiniteState; }\n";
   src << "    env->t = t;\n"
       << "    // The major step between hits.\n"

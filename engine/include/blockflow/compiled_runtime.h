@@ -124,7 +124,6 @@ struct Env {
   // Set when the function returns kNonfiniteState or kNonfiniteOutput: where, and when.
   int failed_block = -1;
   double failed_t = 0.0;
-  long long failed_step = 0;
 };
 
 enum Status : int { kOk = 0, kNonfiniteState = 1, kNonfiniteOutput = 2, kStopped = 3 };
