@@ -1,7 +1,7 @@
 #pragma once
-// Compiled mode's two halves inside the engine: the source of a diagram's steps between hits,
-// written from the Simulator's plan of what each step computes, and the shared library
-// compiled from it (docs/compiled.md).
+// Compiled mode's two halves inside the engine: the source of a diagram's steps between hits
+// and of its major step at which every rate hits, written from the Simulator's plan of what
+// each computes, and the shared library compiled from it (docs/compiled.md).
 #include <memory>
 #include <string>
 #include <vector>

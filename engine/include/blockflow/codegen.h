@@ -1,7 +1,8 @@
 #pragma once
 // Compiled mode (docs/compiled.md): the engine writes the solver's steps between hits -- the
-// stages' derivatives and the major steps at which no discrete rate hits -- as one C++
-// function, compiles it and runs it instead of calling the blocks one by one. A block takes
+// stages' derivatives and the major steps at which no discrete rate hits -- and the major step
+// at which every rate hits as C++ functions, compiles them and runs them instead of calling the
+// blocks one by one. A block takes
 // part with its own code through Block::emit_code, which writes statements with the names a
 // CodeWriter gives it; a block that writes none runs through its Block interface, called from
 // the generated function, so every diagram runs compiled, faster where its blocks have code.
